@@ -1,0 +1,295 @@
+//! The command line: parses, validates, dispatches. No physics and no entity paths here.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::error::InputError;
+use crate::model::Model;
+use crate::params::Params;
+use crate::recording::{self, RecordingKind};
+use crate::sweep;
+
+/// Knee flexion after Lee & Guo (J. Biomech. 2010): femoral condyle rolling and sliding, the
+/// bio-joint knee vs the pin joint, and the knee loads with and without an exoskeleton,
+/// written to Rerun recordings.
+#[derive(Debug, Parser)]
+#[command(name = "kneesim", version, about, long_about = None, propagate_version = true)]
+#[command(after_help = "Exit codes: 0 success, 1 failure while running, 2 invalid input.\n\
+Examples:\n  kneesim record                      write recordings/{contact,flexion,eta_sweep}.rrd\n  \
+kneesim summary --eta 1.0           the paper's numbers for η = 1 kg/m\n  \
+kneesim params > my.toml            the defaults, every key documented\n  \
+kneesim sweep --vary eta=0:2:0.1 --vary dt=0.001,0.0005")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Write the recordings (contact.rrd, flexion.rrd, eta_sweep.rrd).
+    Record(RecordArgs),
+    /// Print the paper's numbers as computed by this model.
+    Summary(ParamArgs),
+    /// Print the parameters (the defaults, or a file with overrides) as commented TOML.
+    Params(ParamArgs),
+    /// Print the entity paths, archetypes and units each recording contains.
+    Schema(SchemaArgs),
+    /// Run a grid over parameters; write a recording of the runs and a CSV of summary loads.
+    Sweep(SweepArgs),
+}
+
+/// Where parameters come from: a file, then single overrides.
+#[derive(Debug, Args, Clone, Default)]
+pub struct ParamArgs {
+    /// TOML parameter file (see `kneesim params`); missing keys keep their defaults.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter: `section.key=value`, a unique key name or an alias (eta, dt,
+    /// theta_align, j_o, r_pj, r_source). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Exoskeleton mass-to-length ratio η [kg/m] (= --set exo.eta_kg_per_m=...).
+    #[arg(long, value_name = "KG_PER_M")]
+    pub eta: Option<f64>,
+    /// Sample spacing [s] (= --set trajectory.dt_s=...).
+    #[arg(long, value_name = "SECONDS")]
+    pub dt: Option<f64>,
+    /// Source of the BJK's r(θ).
+    #[arg(long, value_enum)]
+    pub r_source: Option<RSourceArg>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum RSourceArg {
+    Eq8,
+    Model3,
+}
+
+#[derive(Debug, Args)]
+pub struct RecordArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// Output directory (created if missing).
+    #[arg(long, default_value = "recordings", value_name = "DIR")]
+    pub out_dir: PathBuf,
+    /// Write only these recordings (repeatable).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub only: Vec<RecordingKind>,
+    /// Also write every logged scalar as CSV into DIR (for checks of what the files hold).
+    #[arg(long, value_name = "DIR")]
+    pub export_csv: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct SchemaArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// Only these recordings (repeatable).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub only: Vec<RecordingKind>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Curves {
+    /// Keep curves for grids of at most 100 runs.
+    Auto,
+    Always,
+    Never,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// KEY=START:STOP:STEP (both ends included) or KEY=V1,V2,...; several form a grid.
+    #[arg(long, required = true, value_name = "KEY=RANGE")]
+    pub vary: Vec<String>,
+    /// Run only part I of N (1-based): contiguous, disjoint parts of the grid in order.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Output directory (created if missing).
+    #[arg(long, default_value = "recordings", value_name = "DIR")]
+    pub out_dir: PathBuf,
+    /// Base name of the outputs: NAME.rrd and NAME.csv (NAME.shard-I-of-N.* with --shard).
+    #[arg(long, default_value = "sweep")]
+    pub name: String,
+    /// Log each run's load curves too.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub curves: Curves,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl ParamArgs {
+    /// The parameters: defaults, then the file, then `--set` and the flags, validated.
+    pub fn resolve(&self) -> Result<Params, InputError> {
+        let mut p = match &self.params {
+            Some(path) => Params::from_file(path)?,
+            None => Params::default(),
+        };
+        for kv in &self.set {
+            let (k, v) = kv.split_once('=').ok_or_else(|| InputError::BadFlag {
+                flag: "set".into(),
+                value: kv.clone(),
+                reason: "expected KEY=VALUE".into(),
+            })?;
+            p.set(k.trim(), v.trim())?;
+        }
+        if let Some(eta) = self.eta {
+            p.set("exo.eta_kg_per_m", &format!("{eta:?}"))?;
+        }
+        if let Some(dt) = self.dt {
+            p.set("trajectory.dt_s", &format!("{dt:?}"))?;
+        }
+        if let Some(r) = self.r_source {
+            p.set("knee.r_source", match r {
+                RSourceArg::Eq8 => "\"eq8\"",
+                RSourceArg::Model3 => "\"model3\"",
+            })?;
+        }
+        Ok(p)
+    }
+
+    fn model(&self) -> Result<Model, InputError> {
+        Model::new(self.resolve()?)
+    }
+}
+
+fn kinds(only: &[RecordingKind]) -> Vec<RecordingKind> {
+    if only.is_empty() {
+        RecordingKind::ALL.to_vec()
+    } else {
+        RecordingKind::ALL.into_iter().filter(|k| only.contains(k)).collect()
+    }
+}
+
+/// Runs a parsed command.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Record(a) => record(&a),
+        Command::Summary(a) => {
+            let model = a.model()?;
+            print!("{}", crate::summary::compute(&model)?);
+            Ok(())
+        }
+        Command::Params(a) => {
+            let p = a.resolve()?;
+            p.validate()?;
+            print!("{}", p.to_commented_toml());
+            Ok(())
+        }
+        Command::Schema(a) => {
+            let model = a.params.model()?;
+            for k in kinds(&a.only) {
+                println!("{}:", k.file_name());
+                for e in recording::schema(k, &model) {
+                    println!("  {:<55} {:<28} {}", e.path, e.archetype, e.unit);
+                }
+            }
+            Ok(())
+        }
+        Command::Sweep(a) => run_sweep(&a),
+    }
+}
+
+fn record(a: &RecordArgs) -> anyhow::Result<()> {
+    let model = a.params.model()?;
+    let kinds = kinds(&a.only);
+    recording::check_size(&model, &kinds)?;
+    recording::check_output_dir(&a.out_dir)?;
+    if let Some(dir) = &a.export_csv {
+        recording::check_output_dir(dir)?;
+    }
+    recording::install_interrupt_cleanup();
+    let written = recording::write_recordings(&model, &a.out_dir, &kinds, a.export_csv.is_some())?;
+    for (path, captured) in written {
+        eprintln!("wrote {}", path.display());
+        if let Some(dir) = &a.export_csv {
+            let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let csv = dir.join(format!("{name}.csv"));
+            write_file_atomically(&csv, recording::captured_csv(&captured).as_bytes())?;
+            eprintln!("wrote {}", csv.display());
+        }
+    }
+    Ok(())
+}
+
+/// Writes a small file through a temporary file and a rename.
+fn write_file_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut tmp = tempfile::Builder::new().prefix(".kneesim").suffix(".partial").tempfile_in(dir)?;
+    tmp.write_all(bytes)?;
+    recording::set_shareable(tmp.path())?;
+    tmp.persist(path)?;
+    Ok(())
+}
+
+fn run_sweep(a: &SweepArgs) -> anyhow::Result<()> {
+    let base = a.params.resolve()?;
+    base.validate()?;
+    let axes = a.vary.iter().map(|v| sweep::parse_vary(v)).collect::<Result<Vec<_>, _>>()?;
+    let points = sweep::grid(&axes);
+    let (i, n) = match &a.shard {
+        Some(s) => sweep::parse_shard(s)?,
+        None => (1, 1),
+    };
+    let part = sweep::shard(&points, i, n).to_vec();
+    let models = sweep::models(&base, &part)?;
+    let keep_curves = match a.curves {
+        Curves::Always => true,
+        Curves::Never => false,
+        Curves::Auto => points.len() <= 100,
+    };
+    recording::check_output_dir(&a.out_dir)?;
+    recording::install_interrupt_cleanup();
+    let bar = if a.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(part.len() as u64).with_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, {eta} left")
+                .expect("valid template"),
+        )
+    };
+    let results = sweep::run_all(&models, &part, keep_curves, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let suffix = if n > 1 { format!(".shard-{i}-of-{n}") } else { String::new() };
+    let keys: Vec<&str> = axes.iter().map(|x| x.key).collect();
+    let header = format!(
+        "# kneesim {} sweep over {} ({} runs in all; this file: shard {i} of {n})\n{}",
+        recording::VERSION,
+        a.vary.join(" "),
+        points.len(),
+        toml::to_string(&base)?
+    );
+    let id = recording::sweep_recording_id(&base, &a.vary)?;
+    let name = format!("{}{suffix}.rrd", a.name);
+    let (path, ()) = recording::write_atomically(&a.out_dir, &name, id, |rec| {
+        recording::sweep::write(&recording::Out::new(rec, false), &results, &keys, &header, i == 1)
+    })?;
+    eprintln!("wrote {}", path.display());
+    let mut csv = String::new();
+    if i == 1 {
+        csv.push_str(&sweep::csv_header(&keys));
+        csv.push('\n');
+    }
+    for r in &results {
+        csv.push_str(&sweep::csv_row(r));
+        csv.push('\n');
+    }
+    let csv_path = a.out_dir.join(format!("{}{suffix}.csv", a.name));
+    write_file_atomically(&csv_path, csv.as_bytes())?;
+    eprintln!("wrote {}", csv_path.display());
+    Ok(())
+}
+
+/// The process exit code for an error: 2 for invalid input, 1 otherwise.
+pub fn exit_code(e: &anyhow::Error) -> i32 {
+    if e.chain().any(|c| c.downcast_ref::<InputError>().is_some()) {
+        crate::error::exit::INVALID_INPUT
+    } else {
+        crate::error::exit::FAILURE
+    }
+}

@@ -1,0 +1,484 @@
+//! Contact kinematics (MODEL.md §3, Sec. 2.1 and 3.1): a convex femoral profile Γ_A rolling and
+//! sliding on a tibial profile Γ_B, in the tibia frame (mm, x anterior from the IPTC, y up).
+//!
+//! The relative rotation splits into the tangent-angle advances on both profiles,
+//! dθ = ds_A/ρ_A + ds_B/ρ_B, and a sliding law ds_B = λ(θ) ds_A closes the system:
+//!
+//! ```text
+//! ds_A/dθ = g = 1/(κ_A + λ κ_B),   ds_B/dθ = λ g,   du_A/dθ = −g/|P_A′|,   du_B/dθ = λ g/|P_B′|
+//! ```
+//!
+//! The femur turns counter-clockwise by θ; its pose puts P_A(u_A) onto P_B(u_B).
+
+pub mod profile;
+
+use std::f64::consts::FRAC_PI_2;
+
+use nalgebra::{Matrix2, Vector2, Vector4};
+use differential_equations::prelude::{ExplicitRungeKutta, IVP, ODE};
+
+use crate::knee::{Polynomial, RadialProfile};
+use crate::params::ContactParams;
+pub use profile::{ArcChain, Profile};
+
+/// Relative tolerance of the contact integration.
+pub const RTOL: f64 = 1e-13;
+/// Absolute tolerance of the contact integration [mm, rad].
+pub const ATOL: f64 = 1e-13;
+
+/// The sliding law ds_B = λ(θ) ds_A.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SlidingLaw {
+    /// λ = 1: no slip.
+    PureRolling,
+    /// Constant s_roll/s_slide = k, i.e. λ = 1 − 1/k.
+    RollSlideRatio(f64),
+    /// λ(θ) = 1 + s′_slide(θ)/s′_roll(θ) from the paper's fits Eq. 7a (roll) and 7b (slide).
+    Eq7 { roll: Polynomial, slide: Polynomial },
+}
+
+impl SlidingLaw {
+    /// (λ, dλ/dθ) at θ.
+    pub fn lambda(&self, theta: f64) -> (f64, f64) {
+        match self {
+            Self::PureRolling => (1.0, 0.0),
+            Self::RollSlideRatio(k) => (1.0 - 1.0 / k, 0.0),
+            Self::Eq7 { roll, slide } => {
+                let (_, r1, r2) = roll.eval2(theta);
+                let (_, s1, s2) = slide.eval2(theta);
+                (1.0 + s1 / r1, (s2 * r1 - s1 * r2) / (r1 * r1))
+            }
+        }
+    }
+
+    /// The same law seen in a mirror (θ → −θ).
+    pub fn mirrored(&self) -> Self {
+        let flip = |p: &Polynomial| {
+            Polynomial::new(
+                p.coeffs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| if i % 2 == 1 { -c } else { *c })
+                    .collect(),
+            )
+        };
+        match self {
+            Self::Eq7 { roll, slide } => Self::Eq7 {
+                roll: flip(roll),
+                slide: flip(slide),
+            },
+            other => other.clone(),
+        }
+    }
+}
+
+/// A femoral profile on a tibial profile with a sliding law and the contact at θ = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactModel {
+    pub name: String,
+    /// Γ_A in the femur frame, which coincides with the tibia frame at θ = 0.
+    pub femur: Profile,
+    /// Γ_B in the tibia frame.
+    pub tibia: Profile,
+    pub law: SlidingLaw,
+    /// Contact parameters at θ = 0 on Γ_A and Γ_B.
+    pub u_femur0: f64,
+    pub u_tibia0: f64,
+    /// The calf's mass centre O in the tibia frame, for the derived r(θ) (Model 3).
+    pub calf_centre: Option<Vector2<f64>>,
+    /// Normalisation length of s_roll, s_slide (the femoral major semi-axis, Fig. 4b).
+    pub norm_length: f64,
+}
+
+/// The integrated state at one flexion angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactState {
+    pub theta: f64,
+    pub u_femur: f64,
+    pub u_tibia: f64,
+    /// s_A = s_roll, arc length travelled on the femur [mm].
+    pub s_femur: f64,
+    /// s_B, arc length travelled on the tibia [mm].
+    pub s_tibia: f64,
+}
+
+/// Everything MODEL.md §3 lists per θ, derived from a [`ContactState`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactSample {
+    pub state: ContactState,
+    /// Contact point in the tibia frame [mm].
+    pub contact: Vector2<f64>,
+    /// Contact point in the femur frame [mm].
+    pub contact_on_femur: Vector2<f64>,
+    /// Femur pose: x_tibia = R(θ) x_femur + translation.
+    pub translation: Vector2<f64>,
+    /// Current position of Ci, the femoral point that touched at θ = 0 [mm].
+    pub initial_contact: Vector2<f64>,
+    pub rho_femur: f64,
+    /// None for a flat tibia.
+    pub rho_tibia: Option<f64>,
+    pub lambda: f64,
+    /// ds_roll/dθ [mm/rad].
+    pub ds_roll: f64,
+    /// ds_slide/dθ = (1 − λ) ds_roll [mm/rad].
+    pub ds_slide: f64,
+}
+
+impl ContactSample {
+    pub fn s_roll(&self) -> f64 {
+        self.state.s_femur
+    }
+
+    pub fn s_slide(&self) -> f64 {
+        self.state.s_femur - self.state.s_tibia
+    }
+
+    /// v_roll = ω ds_A/dθ [mm/s] (Eq. 1 for a flat tibia).
+    pub fn v_roll(&self, omega: f64) -> f64 {
+        omega * self.ds_roll
+    }
+
+    /// v_slide = ω ds_slide/dθ [mm/s] (Eq. 2).
+    pub fn v_slide(&self, omega: f64) -> f64 {
+        omega * self.ds_slide
+    }
+
+    /// v_roll/v_slide = 1/(1 − λ); None where v_slide vanishes.
+    pub fn roll_slide_ratio(&self) -> Option<f64> {
+        let ratio = self.ds_roll / self.ds_slide;
+        (self.ds_slide.abs() > 1e-9 * self.ds_roll.abs() && ratio.is_finite()).then_some(ratio)
+    }
+
+    /// Rotation of the femur frame into the tibia frame.
+    pub fn rotation(&self) -> Matrix2<f64> {
+        rotation(self.state.theta)
+    }
+}
+
+/// Planar rotation by θ (counter-clockwise).
+pub fn rotation(theta: f64) -> Matrix2<f64> {
+    let (s, c) = theta.sin_cos();
+    Matrix2::new(c, -s, s, c)
+}
+
+/// Rotation by +90°: J v = (−v_y, v_x).
+fn perp(v: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-v.y, v.x)
+}
+
+/// Errors of the integration (a law that stops the contact, or a failed step).
+#[derive(Debug, thiserror::Error)]
+pub enum ContactError {
+    #[error("{model}: the sliding law gives κ_A + λκ_B = {value:.3e} ≤ 0 at θ = {theta_deg:.3}°: the contact cannot move")]
+    Degenerate {
+        model: String,
+        theta_deg: f64,
+        value: f64,
+    },
+    #[error("{model}: contact integration failed at θ = {theta_deg:.3}°: {reason}")]
+    Integration {
+        model: String,
+        theta_deg: f64,
+        reason: String,
+    },
+}
+
+/// The right-hand side in τ = |θ − θ_from| ≥ 0 (θ = θ_from + σ τ), so that the solver always
+/// integrates forwards from 0.
+#[derive(Clone, Copy)]
+struct Rhs<'a> {
+    model: &'a ContactModel,
+    theta_from: f64,
+    sigma: f64,
+}
+
+impl ODE<f64, [f64; 4]> for Rhs<'_> {
+    fn diff(&self, tau: f64, y: &[f64; 4], dy: &mut [f64; 4]) {
+        let theta = self.theta_from + self.sigma * tau;
+        let d = self.sigma * self.model.derivative(theta, y[0], y[1]);
+        *dy = [d[0], d[1], d[2], d[3]];
+    }
+}
+
+impl ContactModel {
+    /// d(u_A, u_B, s_A, s_B)/dθ at θ.
+    fn derivative(&self, theta: f64, u_a: f64, u_b: f64) -> Vector4<f64> {
+        let (lambda, _) = self.law.lambda(theta);
+        let g = 1.0 / (self.femur.curvature(u_a) + lambda * self.tibia.curvature(u_b));
+        Vector4::new(
+            -g / self.femur.speed(u_a),
+            lambda * g / self.tibia.speed(u_b),
+            g,
+            lambda * g,
+        )
+    }
+
+    /// The state at θ = 0.
+    pub fn initial_state(&self) -> ContactState {
+        ContactState {
+            theta: 0.0,
+            u_femur: self.u_femur0,
+            u_tibia: self.u_tibia0,
+            s_femur: 0.0,
+            s_tibia: 0.0,
+        }
+    }
+
+    /// Integrates from `from` to the angle `theta` (either direction) with DOP853
+    /// (`differential-equations`), in τ = |θ − θ_from| so that it always runs forwards.
+    pub fn advance(&self, from: &ContactState, theta: f64) -> Result<ContactState, ContactError> {
+        if theta == from.theta {
+            return Ok(*from);
+        }
+        let y0 = [from.u_femur, from.u_tibia, from.s_femur, from.s_tibia];
+        let span = (theta - from.theta).abs();
+        let rhs = Rhs {
+            model: self,
+            theta_from: from.theta,
+            sigma: (theta - from.theta).signum(),
+        };
+        let solution = IVP::ode(&rhs, 0.0, span, y0)
+            .method(ExplicitRungeKutta::dop853().rtol(RTOL).atol(ATOL))
+            .solve()
+            .map_err(|e| ContactError::Integration {
+                model: self.name.clone(),
+                theta_deg: theta.to_degrees(),
+                reason: format!("{e:?}"),
+            })?;
+        let y = *solution.y.last().unwrap_or(&y0);
+        let state = ContactState {
+            theta,
+            u_femur: y[0],
+            u_tibia: y[1],
+            s_femur: y[2],
+            s_tibia: y[3],
+        };
+        self.check(&state)?;
+        Ok(state)
+    }
+
+    fn check(&self, s: &ContactState) -> Result<(), ContactError> {
+        let (lambda, _) = self.law.lambda(s.theta);
+        let k = self.femur.curvature(s.u_femur) + lambda * self.tibia.curvature(s.u_tibia);
+        if k > 0.0 && k.is_finite() && s.s_femur.is_finite() {
+            Ok(())
+        } else {
+            Err(ContactError::Degenerate {
+                model: self.name.clone(),
+                theta_deg: s.theta.to_degrees(),
+                value: k,
+            })
+        }
+    }
+
+    /// States at every θ of `thetas` (any order), integrating outwards from θ = 0.
+    pub fn solve(&self, thetas: &[f64]) -> Result<Vec<ContactState>, ContactError> {
+        let mut order: Vec<usize> = (0..thetas.len()).collect();
+        order.sort_by(|&a, &b| thetas[a].total_cmp(&thetas[b]));
+        let mut out = vec![self.initial_state(); thetas.len()];
+        let split = order.partition_point(|&i| thetas[i] < 0.0);
+        let mut s = self.initial_state();
+        for &i in order[..split].iter().rev() {
+            s = self.advance(&s, thetas[i])?;
+            out[i] = s;
+        }
+        let mut s = self.initial_state();
+        for &i in &order[split..] {
+            s = self.advance(&s, thetas[i])?;
+            out[i] = s;
+        }
+        Ok(out)
+    }
+
+    /// The derived quantities of a state.
+    pub fn sample(&self, s: &ContactState) -> ContactSample {
+        let rot = rotation(s.theta);
+        let contact = self.tibia.point(s.u_tibia);
+        let contact_on_femur = self.femur.point(s.u_femur);
+        let translation = contact - rot * contact_on_femur;
+        let ci_body = self.femur.point(self.u_femur0);
+        let (lambda, _) = self.law.lambda(s.theta);
+        let g = 1.0 / (self.femur.curvature(s.u_femur) + lambda * self.tibia.curvature(s.u_tibia));
+        ContactSample {
+            state: *s,
+            contact,
+            contact_on_femur,
+            translation,
+            initial_contact: rot * ci_body + translation,
+            rho_femur: self.femur.speed(s.u_femur),
+            rho_tibia: self.tibia.radius_of_curvature(s.u_tibia),
+            lambda,
+            ds_roll: g,
+            ds_slide: (1.0 - lambda) * g,
+        }
+    }
+
+    /// Ci and its first two θ-derivatives in the tibia frame [mm, mm/rad, mm/rad²]:
+    /// X′ = J(X − C) + (λ − 1) g t_B (rotation about the contact plus slip) and its derivative.
+    pub fn initial_contact_kinematics(
+        &self,
+        s: &ContactState,
+    ) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+        let cs = self.sample(s);
+        let (x, c) = (cs.initial_contact, cs.contact);
+        let (lambda, dlambda) = self.law.lambda(s.theta);
+        let kb = self.tibia.curvature(s.u_tibia);
+        let g = cs.ds_roll;
+        let du = self.derivative(s.theta, s.u_femur, s.u_tibia);
+        let dka = self.femur.curvature_slope(s.u_femur) * du[0];
+        let dkb = self.tibia.curvature_slope(s.u_tibia) * du[1];
+        let dg = -g * g * (dka + dlambda * kb + lambda * dkb);
+        let (tb, nb) = (self.tibia.tangent(s.u_tibia), self.tibia.normal(s.u_tibia));
+        let dtb = -lambda * g * kb * nb;
+        let dc = lambda * g * tb;
+        let dx = perp(x - c) + (lambda - 1.0) * g * tb;
+        let ddx = perp(dx - dc) + (dlambda * g + (lambda - 1.0) * dg) * tb + (lambda - 1.0) * g * dtb;
+        (x, dx, ddx)
+    }
+
+    /// The derived r(θ) = |Ci(θ) − O| with analytic r′, r″ [mm] (None without a calf centre).
+    pub fn derived_radial(&self, s: &ContactState) -> Option<RadialProfile> {
+        let o = self.calf_centre?;
+        let (x, dx, ddx) = self.initial_contact_kinematics(s);
+        let d = x - o;
+        let r = d.norm();
+        let dr = d.dot(&dx) / r;
+        let ddr = (dx.dot(&dx) + d.dot(&ddx)) / r - dr * dr / r;
+        Some(RadialProfile { r, dr, ddr })
+    }
+
+    /// Femoral outline to draw (femur frame) [mm].
+    pub fn femur_outline(&self) -> Vec<Vector2<f64>> {
+        self.femur.full_outline(361, 0.0)
+    }
+
+    /// Tibial outline to draw (tibia frame) [mm].
+    pub fn tibia_outline(&self) -> Vec<Vector2<f64>> {
+        match &self.tibia {
+            Profile::Line { .. } => self.tibia.outline(-45.0, 45.0, 2),
+            p => p.full_outline(361, 0.0),
+        }
+    }
+
+    /// The same motion in a mirror x → 2·x0 − x: profiles mirrored, θ → −θ.
+    pub fn mirrored(&self, x0: f64) -> Self {
+        let flip_u = |p: &Profile, u: f64| if p.is_angular() { std::f64::consts::PI - u } else { -u };
+        Self {
+            name: format!("{} (mirrored)", self.name),
+            femur: self.femur.mirrored(x0),
+            tibia: self.tibia.mirrored(x0),
+            law: self.law.mirrored(),
+            u_femur0: flip_u(&self.femur, self.u_femur0),
+            u_tibia0: flip_u(&self.tibia, self.u_tibia0),
+            calf_centre: self.calf_centre.map(|o| Vector2::new(2.0 * x0 - o.x, o.y)),
+            norm_length: self.norm_length,
+        }
+    }
+}
+
+/// The three models of the paper with MODEL.md §3's defaults and placements.
+pub fn paper_models(p: &ContactParams) -> [ContactModel; 3] {
+    [model1(p), model2(p), model3(p)]
+}
+
+fn flat_tibia(p: &ContactParams) -> Profile {
+    Profile::Line {
+        origin: Vector2::new(p.initial_contact_x_mm, 0.0),
+        normal_angle: FRAC_PI_2,
+    }
+}
+
+/// Model 1: extension facet r₂ up to the switch, flexion facet r₁ beyond, on a flat tibia.
+pub fn model1(p: &ContactParams) -> ContactModel {
+    let m = &p.model1;
+    let x0 = Vector2::new(p.initial_contact_x_mm, 0.0);
+    let phi_switch = -FRAC_PI_2 - m.switch_deg.to_radians();
+    let ext_centre = x0 + Vector2::new(0.0, m.extension_radius_mm);
+    let joint = ext_centre + m.extension_radius_mm * profile::normal(phi_switch);
+    let flex_centre = joint - m.flexion_radius_mm * profile::normal(phi_switch);
+    let phi_lo = -FRAC_PI_2 - (p.theta_max_deg.max(m.switch_deg) + 60.0).to_radians();
+    let start = flex_centre + m.flexion_radius_mm * profile::normal(phi_lo);
+    let chain = ArcChain::new(
+        start,
+        phi_lo,
+        &[
+            (m.flexion_radius_mm, phi_switch),
+            (m.extension_radius_mm, 0.0),
+        ],
+    );
+    ContactModel {
+        name: "model1".into(),
+        femur: Profile::ArcChain(chain),
+        tibia: flat_tibia(p),
+        law: SlidingLaw::RollSlideRatio(m.roll_slide_ratio),
+        u_femur0: -FRAC_PI_2,
+        u_tibia0: 0.0,
+        calf_centre: None,
+        norm_length: m.extension_radius_mm,
+    }
+}
+
+/// Model 2: one ellipse rolling on a flat tibia, major axis along the plateau.
+pub fn model2(p: &ContactParams) -> ContactModel {
+    let m = &p.model2;
+    ContactModel {
+        name: "model2".into(),
+        femur: Profile::Ellipse {
+            centre: Vector2::new(p.initial_contact_x_mm, m.minor_mm),
+            a: m.major_mm,
+            b: m.minor_mm,
+        },
+        tibia: flat_tibia(p),
+        law: SlidingLaw::PureRolling,
+        u_femur0: -FRAC_PI_2,
+        u_tibia0: 0.0,
+        calf_centre: None,
+        norm_length: m.major_mm,
+    }
+}
+
+/// Model 3: femoral ellipse on a tibial ellipse, sliding law from Eq. 7.
+pub fn model3(p: &ContactParams) -> ContactModel {
+    let m = &p.model3;
+    let tibia_centre = Vector2::new(p.initial_contact_x_mm, -m.tibia_minor_mm);
+    ContactModel {
+        name: "model3".into(),
+        femur: Profile::Ellipse {
+            centre: Vector2::new(p.initial_contact_x_mm, m.femur_minor_mm),
+            a: m.femur_major_mm,
+            b: m.femur_minor_mm,
+        },
+        tibia: Profile::Ellipse {
+            centre: tibia_centre,
+            a: m.tibia_major_mm,
+            b: m.tibia_minor_mm,
+        },
+        law: SlidingLaw::Eq7 {
+            roll: Polynomial::new(m.eq7_roll.clone()),
+            slide: Polynomial::new(m.eq7_slide.clone()),
+        },
+        u_femur0: -FRAC_PI_2,
+        u_tibia0: FRAC_PI_2,
+        calf_centre: Some(tibia_centre - Vector2::new(0.0, p.r0_mm)),
+        norm_length: m.femur_major_mm,
+    }
+}
+
+/// The contact scenario's angle grid: θ_min..θ_max every step, both ends included [rad].
+pub fn theta_grid(p: &ContactParams) -> Vec<f64> {
+    let n = ((p.theta_max_deg - p.theta_min_deg) / p.step_deg - 1e-9).ceil().max(1.0) as usize;
+    (0..=n)
+        .map(|i| {
+            (p.theta_min_deg + (p.theta_max_deg - p.theta_min_deg) * i as f64 / n as f64)
+                .to_radians()
+        })
+        .collect()
+}
+
+/// Snapshot angles every `snapshot_every_deg` from 0 within [θ_min, θ_max] [rad].
+pub fn snapshot_angles(p: &ContactParams) -> Vec<f64> {
+    let step = p.snapshot_every_deg;
+    let first = (p.theta_min_deg / step).ceil() as i64;
+    let last = (p.theta_max_deg / step).floor() as i64;
+    (first..=last).map(|k| (k as f64 * step).to_radians()).collect()
+}

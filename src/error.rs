@@ -1,0 +1,97 @@
+//! Errors. [`InputError`] is everything the user can fix in the input (exit code 2); anything
+//! else that fails while running is an [`anyhow::Error`] (exit code 1).
+
+use thiserror::Error;
+
+/// Invalid input, found before any work starts. Each variant names the parameter.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum InputError {
+    #[error("cannot read parameter file {path}: {reason}")]
+    ParamsFile { path: String, reason: String },
+
+    #[error("{file}invalid TOML: {message}")]
+    ParseIn { file: String, message: String },
+
+    #[error("invalid parameters: {message}")]
+    Parse { message: String },
+
+    #[error("unknown parameter `{key}`{}", suggestion.as_ref().map(|s| format!(": did you mean `{s}`? (`kneesim params` lists every key)")).unwrap_or_else(|| " (`kneesim params` lists every key)".to_owned()))]
+    UnknownKey {
+        key: String,
+        suggestion: Option<String>,
+    },
+
+    #[error("{field} = {value} is not valid: allowed {allowed}")]
+    BadValue {
+        field: String,
+        value: String,
+        allowed: String,
+    },
+
+    #[error("{field} = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        field: String,
+        value: String,
+        allowed: String,
+    },
+
+    #[error("{field} is not a number and cannot be varied")]
+    NotNumeric { field: String },
+
+    #[error(
+        "the exoskeleton cannot reach the calf at {posture}: |AO| = {ao_m:.6} m but the links \
+         (L1 = {l1_m:.6} m, L2 = {l2_m:.6} m) reach only {min_m:.6} to {max_m:.6} m; change \
+         exo.thigh_pin_distance_m, exo.theta_align_deg or the knee's r(θ)"
+    )]
+    Unreachable {
+        posture: String,
+        ao_m: f64,
+        l1_m: f64,
+        l2_m: f64,
+        min_m: f64,
+        max_m: f64,
+    },
+
+    #[error(
+        "trajectory.dt_s = {dt} s gives {samples} samples; the recordings would need about \
+         {need_mib:.0} MiB, more than recording.max_output_mib = {limit_mib:.0} MiB: use dt_s >= \
+         {min_dt:.3e} s or raise the limit"
+    )]
+    TooLarge {
+        dt: f64,
+        samples: u64,
+        need_mib: f64,
+        limit_mib: f64,
+        min_dt: f64,
+    },
+
+    #[error("output directory {path} is not writable: {reason}")]
+    OutputDir { path: String, reason: String },
+
+    #[error("invalid --{flag} `{value}`: {reason}")]
+    BadFlag {
+        flag: String,
+        value: String,
+        reason: String,
+    },
+}
+
+impl InputError {
+    /// Attaches the file name to a parse error.
+    pub fn in_file(self, path: &std::path::Path) -> Self {
+        match self {
+            Self::Parse { message } => Self::ParseIn {
+                file: format!("{}: ", path.display()),
+                message,
+            },
+            other => other,
+        }
+    }
+}
+
+/// Process exit codes.
+pub mod exit {
+    pub const OK: i32 = 0;
+    pub const FAILURE: i32 = 1;
+    pub const INVALID_INPUT: i32 = 2;
+}

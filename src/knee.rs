@@ -1,0 +1,333 @@
+//! Knee models for the dynamics (MODEL.md §4): the bio-joint knee, whose centre of rotation
+//! moves (r depends on θ), and the pin-joint approximation (r constant). SI units.
+
+use nalgebra::Vector2;
+
+use crate::trajectory::Motion;
+
+/// Radial unit vector of the calf, e_r = (cos θ, −sin θ) (flexion frame, MODEL.md §1).
+pub fn e_r(theta: f64) -> Vector2<f64> {
+    Vector2::new(theta.cos(), -theta.sin())
+}
+
+/// Tangential unit vector e_θ = de_r/dθ = (−sin θ, −cos θ).
+pub fn e_theta(theta: f64) -> Vector2<f64> {
+    Vector2::new(-theta.sin(), -theta.cos())
+}
+
+/// r and its first two θ-derivatives [m, m/rad, m/rad²].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RadialProfile {
+    pub r: f64,
+    pub dr: f64,
+    pub ddr: f64,
+}
+
+/// Where the calf's mass centre O is, and how it moves (Eq. 3–4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KneeState {
+    pub r: f64,
+    pub r_dot: f64,
+    pub r_ddot: f64,
+    /// O = r e_r (Eq. 4a) [m].
+    pub o: Vector2<f64>,
+    /// v = ṙ e_r + r θ̇ e_θ (Eq. 4b) [m/s].
+    pub v: Vector2<f64>,
+    /// a = (r̈ − r θ̇²) e_r + (2ṙθ̇ + r θ̈) e_θ (Eq. 4c) [m/s²].
+    pub a: Vector2<f64>,
+}
+
+/// What the dynamics need of a knee: r(θ) with analytic derivatives.
+pub trait KneeModel {
+    /// r(θ), r′(θ), r″(θ) [m].
+    fn radial(&self, theta: f64) -> RadialProfile;
+
+    /// Eq. 3–4: ṙ = θ̇ r′, r̈ = θ̈ r′ + θ̇² r″, and O's position, velocity and acceleration.
+    fn state(&self, m: &Motion) -> KneeState {
+        let RadialProfile { r, dr, ddr } = self.radial(m.theta);
+        let r_dot = m.omega * dr;
+        let r_ddot = m.alpha * dr + m.omega * m.omega * ddr;
+        let (er, et) = (e_r(m.theta), e_theta(m.theta));
+        KneeState {
+            r,
+            r_dot,
+            r_ddot,
+            o: r * er,
+            v: r_dot * er + r * m.omega * et,
+            a: (r_ddot - r * m.omega * m.omega) * er
+                + (2.0 * r_dot * m.omega + r * m.alpha) * et,
+        }
+    }
+}
+
+/// A polynomial Σ cᵢ xⁱ with its derivatives (Horner).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polynomial {
+    pub coeffs: Vec<f64>,
+}
+
+impl Polynomial {
+    pub fn new(coeffs: Vec<f64>) -> Self {
+        Self { coeffs }
+    }
+
+    /// p(x).
+    pub fn value(&self, x: f64) -> f64 {
+        self.coeffs.iter().rev().fold(0.0, |acc, c| acc * x + c)
+    }
+
+    /// (p, p′, p″) at x in one Horner pass.
+    pub fn eval2(&self, x: f64) -> (f64, f64, f64) {
+        let (mut p, mut d1, mut d2) = (0.0, 0.0, 0.0);
+        for &c in self.coeffs.iter().rev() {
+            d2 = d2 * x + 2.0 * d1;
+            d1 = d1 * x + p;
+            p = p * x + c;
+        }
+        (p, d1, d2)
+    }
+
+    /// The derivative polynomial.
+    pub fn derivative(&self) -> Self {
+        Self::new(
+            self.coeffs
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(i, c)| i as f64 * c)
+                .collect(),
+        )
+    }
+}
+
+/// A Chebyshev series on [lo, hi] with analytic derivatives (Clenshaw), used to carry a smooth
+/// r(θ) computed elsewhere (the Model 3 contact kinematics) into the dynamics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chebyshev {
+    lo: f64,
+    hi: f64,
+    coeffs: Vec<f64>,
+    d1: Vec<f64>,
+    d2: Vec<f64>,
+}
+
+impl Chebyshev {
+    /// Interpolates f at the n Chebyshev points of the first kind on [lo, hi].
+    pub fn interpolate(lo: f64, hi: f64, n: usize, f: impl Fn(f64) -> f64) -> Self {
+        let nodes: Vec<f64> = (0..n)
+            .map(|k| (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).cos())
+            .collect();
+        let values: Vec<f64> = nodes
+            .iter()
+            .map(|&x| f(0.5 * (hi + lo) + 0.5 * (hi - lo) * x))
+            .collect();
+        Self::from_node_values(lo, hi, &values)
+    }
+
+    /// Builds the series from values at the Chebyshev points of the first kind (in order k = 0..n).
+    pub fn from_node_values(lo: f64, hi: f64, values: &[f64]) -> Self {
+        let n = values.len();
+        let coeffs: Vec<f64> = (0..n)
+            .map(|j| {
+                let s: f64 = values
+                    .iter()
+                    .enumerate()
+                    .map(|(k, v)| {
+                        v * (std::f64::consts::PI * j as f64 * (k as f64 + 0.5) / n as f64).cos()
+                    })
+                    .sum();
+                s * if j == 0 { 1.0 } else { 2.0 } / n as f64
+            })
+            .collect();
+        let scale = 2.0 / (hi - lo);
+        let d1: Vec<f64> = derivative_coeffs(&coeffs)
+            .into_iter()
+            .map(|c| c * scale)
+            .collect();
+        let d2: Vec<f64> = derivative_coeffs(&d1)
+            .into_iter()
+            .map(|c| c * scale)
+            .collect();
+        Self {
+            lo,
+            hi,
+            coeffs,
+            d1,
+            d2,
+        }
+    }
+
+    /// The n Chebyshev points of the first kind on [lo, hi], in the order `from_node_values` expects.
+    pub fn nodes(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|k| {
+                let x = (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).cos();
+                0.5 * (hi + lo) + 0.5 * (hi - lo) * x
+            })
+            .collect()
+    }
+
+    fn x(&self, t: f64) -> f64 {
+        (2.0 * t - self.lo - self.hi) / (self.hi - self.lo)
+    }
+
+    /// (f, f′, f″) at t.
+    pub fn eval2(&self, t: f64) -> (f64, f64, f64) {
+        let x = self.x(t);
+        (clenshaw(&self.coeffs, x), clenshaw(&self.d1, x), clenshaw(&self.d2, x))
+    }
+
+    /// The interpolation interval.
+    pub fn domain(&self) -> (f64, f64) {
+        (self.lo, self.hi)
+    }
+}
+
+fn clenshaw(c: &[f64], x: f64) -> f64 {
+    let (mut b1, mut b2) = (0.0, 0.0);
+    for &ck in c.iter().skip(1).rev() {
+        let b0 = 2.0 * x * b1 - b2 + ck;
+        b2 = b1;
+        b1 = b0;
+    }
+    c.first().copied().unwrap_or(0.0) + x * b1 - b2
+}
+
+/// Coefficients of the derivative of a Chebyshev series on [−1, 1].
+fn derivative_coeffs(c: &[f64]) -> Vec<f64> {
+    let n = c.len();
+    if n < 2 {
+        return vec![0.0];
+    }
+    let mut d = vec![0.0; n + 1];
+    for k in (0..n - 1).rev() {
+        d[k] = d[k + 2] + 2.0 * (k as f64 + 1.0) * c[k + 1];
+    }
+    d[0] *= 0.5;
+    d.truncate(n - 1);
+    d
+}
+
+/// The BJK's r(θ): Eq. 8 or a smooth fit of Model 3's |Ci − O|.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RFunction {
+    /// r(θ) = Σ cᵢ θⁱ [m], θ in rad (Eq. 8 with its mm coefficients scaled to m).
+    Polynomial(Polynomial),
+    /// r(θ) from the contact kinematics, as a Chebyshev series [m].
+    Chebyshev(Chebyshev),
+}
+
+/// Bio-joint knee (BJK): O at distance r(θ) from Ci along e_r (Eq. 8).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BioJointKnee {
+    pub r: RFunction,
+}
+
+impl BioJointKnee {
+    /// Eq. 8 from its coefficients in mm (θ in rad).
+    pub fn eq8(coeffs_mm: &[f64]) -> Self {
+        Self {
+            r: RFunction::Polynomial(Polynomial::new(
+                coeffs_mm.iter().map(|c| c * 1e-3).collect(),
+            )),
+        }
+    }
+}
+
+impl KneeModel for BioJointKnee {
+    fn radial(&self, theta: f64) -> RadialProfile {
+        let (r, dr, ddr) = match &self.r {
+            RFunction::Polynomial(p) => p.eval2(theta),
+            RFunction::Chebyshev(c) => c.eval2(theta),
+        };
+        RadialProfile { r, dr, ddr }
+    }
+}
+
+/// Pin-joint knee (PJ): a fixed centre of rotation, r constant, ṙ = r̈ = 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PinJointKnee {
+    pub r: f64,
+}
+
+impl KneeModel for PinJointKnee {
+    fn radial(&self, _theta: f64) -> RadialProfile {
+        RadialProfile {
+            r: self.r,
+            dr: 0.0,
+            ddr: 0.0,
+        }
+    }
+}
+
+/// The two knees of a run behind one type, so a run can iterate over both.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Knee {
+    Bjk(BioJointKnee),
+    Pj(PinJointKnee),
+}
+
+impl KneeModel for Knee {
+    fn radial(&self, theta: f64) -> RadialProfile {
+        match self {
+            Self::Bjk(k) => k.radial(theta),
+            Self::Pj(k) => k.radial(theta),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const EQ8: [f64; 5] = [263.59, -0.825, 26.542, -11.184, 1.078];
+
+    #[test]
+    fn eq8_matches_the_printed_polynomial() {
+        let k = BioJointKnee::eq8(&EQ8);
+        for th in [-0.1, 0.0, 0.5, 1.0, 2.0] {
+            let mm = 1.078 * th.powi(4) - 11.184 * th.powi(3) + 26.542 * th * th - 0.825 * th
+                + 263.59;
+            assert!((k.radial(th).r * 1e3 - mm).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn analytic_derivatives_match_central_differences() {
+        let k = BioJointKnee::eq8(&EQ8);
+        let h = 1e-5;
+        for th in [-0.08, 0.0, 0.3, 1.1, 1.9] {
+            let (a, m, b) = (k.radial(th - h), k.radial(th), k.radial(th + h));
+            assert!(((b.r - a.r) / (2.0 * h) - m.dr).abs() < 1e-9);
+            assert!(((b.dr - a.dr) / (2.0 * h) - m.ddr).abs() < 1e-8);
+            assert!(((b.r - 2.0 * m.r + a.r) / (h * h) - m.ddr).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn chebyshev_reproduces_a_smooth_function_and_its_derivatives() {
+        let c = Chebyshev::interpolate(-0.2, 2.1, 40, |t| (1.3 * t).sin() + t * t);
+        for t in [-0.2, 0.0, 0.77, 1.5, 2.1] {
+            let (f, d1, d2) = c.eval2(t);
+            assert!((f - ((1.3 * t).sin() + t * t)).abs() < 1e-13);
+            assert!((d1 - (1.3 * (1.3 * t).cos() + 2.0 * t)).abs() < 1e-11);
+            assert!((d2 - (-1.69 * (1.3 * t).sin() + 2.0)).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn state_follows_eq4_and_pj_has_no_radial_motion() {
+        let m = Motion {
+            t: 0.0,
+            theta: 0.7,
+            omega: 1.3,
+            alpha: -2.0,
+        };
+        let pj = PinJointKnee { r: 0.26 };
+        let s = pj.state(&m);
+        assert_eq!((s.r_dot, s.r_ddot), (0.0, 0.0));
+        // Uniform circular motion part: |a·e_r| = r ω².
+        assert!((s.a.dot(&e_r(m.theta)) + 0.26 * 1.69).abs() < 1e-14);
+        assert!((s.o.norm() - 0.26).abs() < 1e-15);
+    }
+}

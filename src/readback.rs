@@ -1,0 +1,185 @@
+//! Reading recordings back through `rerun::dataframe`, for snapshot tests (ours and users').
+//!
+//! ```no_run
+//! let rows = kneesim::read_series("recordings/flexion.rrd", "forces/f_r/bjk/exo")?;
+//! let at_45 = rows.iter().find(|r| r.theta_mdeg == 45_000).expect("a sample at 45°");
+//! assert!(at_45.value < 0.0);
+//! # Ok::<(), anyhow::Error>(())
+//! ```
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use anyhow::{Context as _, anyhow};
+use rerun::dataframe::{
+    ChunkStoreConfig, EntityPathFilter, QueryEngine, QueryExpression, TimelineName, ViewContentsSelector,
+};
+use rerun::external::arrow::array::{Array, ArrayRef, AsArray as _};
+use rerun::external::arrow::datatypes::{DataType, DurationNanosecondType, Float64Type, Int64Type};
+
+/// One logged sample of a scalar series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeriesRow {
+    /// The `time` timeline [s].
+    pub time: f64,
+    /// The `theta_mdeg` timeline (θ in millidegrees).
+    pub theta_mdeg: i64,
+    pub value: f64,
+}
+
+/// A recording file loaded for queries.
+pub struct RecordingFile {
+    engine: QueryEngine<rerun::dataframe::StorageEngine>,
+}
+
+/// Reads one scalar series from a file: (time, θ, value) rows in time order.
+pub fn read_series(path: impl AsRef<Path>, entity: &str) -> anyhow::Result<Vec<SeriesRow>> {
+    RecordingFile::open(path)?.series(entity)
+}
+
+impl RecordingFile {
+    /// Loads the (single) recording of an `.rrd` file.
+    pub fn open(path: impl AsRef<Path>) -> anyhow::Result<Self> {
+        let path = path.as_ref();
+        let engines = QueryEngine::from_rrd_filepath(&ChunkStoreConfig::DEFAULT, path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        let engine = engines
+            .into_iter()
+            .find(|(id, _)| id.is_recording())
+            .map(|(_, e)| e)
+            .ok_or_else(|| anyhow!("{} holds no recording", path.display()))?;
+        Ok(Self { engine })
+    }
+
+    /// Every entity path of the recording.
+    pub fn entities(&self) -> Vec<String> {
+        self.engine
+            .iter_entity_paths_sorted(&EntityPathFilter::all())
+            .map(|p| p.to_string().trim_start_matches('/').to_owned())
+            .collect()
+    }
+
+    /// The timelines of the recording.
+    pub fn timelines(&self) -> Vec<String> {
+        self.engine
+            .schema()
+            .indices
+            .iter()
+            .map(|i| i.timeline_name().to_string())
+            .collect()
+    }
+
+    /// Per entity: its components (`Archetype:component`) and the timelines it has data on.
+    pub fn schema(&self) -> BTreeMap<String, (BTreeSet<String>, BTreeSet<String>)> {
+        let mut out: BTreeMap<String, (BTreeSet<String>, BTreeSet<String>)> = BTreeMap::new();
+        for c in &self.engine.schema().components {
+            let e = c.entity_path.to_string().trim_start_matches('/').to_owned();
+            out.entry(e).or_default().0.insert(c.component.to_string());
+        }
+        let timelines = self.timelines();
+        for (entity, (_, tls)) in out.iter_mut() {
+            for tl in &timelines {
+                let q = self.query(entity, tl);
+                if self.engine.query(q).num_rows() > 0 {
+                    tls.insert(tl.clone());
+                }
+            }
+        }
+        out
+    }
+
+    fn query(&self, entity: &str, timeline: &str) -> QueryExpression {
+        QueryExpression {
+            filtered_index: Some(TimelineName::try_new(timeline).expect("non-empty timeline name")),
+            view_contents: Some(ViewContentsSelector(
+                std::iter::once((rerun::EntityPath::from(entity), None)).collect(),
+            )),
+            ..Default::default()
+        }
+    }
+
+    /// The scalar series at `entity`: (time, θ, value) rows, in time order. Rows without a
+    /// value (left out as missing) do not appear.
+    pub fn series(&self, entity: &str) -> anyhow::Result<Vec<SeriesRow>> {
+        let query = self.query(entity, "time");
+        let columns = self.engine.selected_schema_for_query(&query);
+        let find = |pred: &dyn Fn(&rerun::dataframe::external::re_chunk_store::ColumnDescriptor) -> bool| columns.iter().position(pred);
+        use rerun::dataframe::external::re_chunk_store::ColumnDescriptor as C;
+        let time_i = find(&|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == "time"))
+            .ok_or_else(|| anyhow!("{entity}: no `time` timeline"))?;
+        let theta_i = find(&|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == "theta_mdeg"))
+            .ok_or_else(|| anyhow!("{entity}: no `theta_mdeg` timeline"))?;
+        let value_i = find(&|c| matches!(c, C::Component(d) if d.component.as_str() == "Scalars:scalars"))
+            .ok_or_else(|| anyhow!("{entity}: no scalar series here"))?;
+        let mut rows = Vec::new();
+        for batch in self.engine.query(query).into_batch_iter() {
+            let (t, th, v) = (batch.column(time_i), batch.column(theta_i), batch.column(value_i));
+            for r in 0..batch.num_rows() {
+                let Some(value) = first_f64(v, r) else { continue };
+                rows.push(SeriesRow {
+                    time: duration_secs(t, r).ok_or_else(|| anyhow!("{entity}: row {r} has no time"))?,
+                    theta_mdeg: int(th, r).ok_or_else(|| anyhow!("{entity}: row {r} has no θ"))?,
+                    value,
+                });
+            }
+        }
+        Ok(rows)
+    }
+
+    /// Text of a static `TextDocument` (e.g. `parameters`).
+    pub fn text(&self, entity: &str) -> anyhow::Result<String> {
+        let query = QueryExpression {
+            view_contents: Some(ViewContentsSelector(
+                std::iter::once((rerun::EntityPath::from(entity), None)).collect(),
+            )),
+            ..Default::default()
+        };
+        let columns = self.engine.selected_schema_for_query(&query);
+        use rerun::dataframe::external::re_chunk_store::ColumnDescriptor as C;
+        let i = columns
+            .iter()
+            .position(|c| matches!(c, C::Component(d) if d.component.as_str() == "TextDocument:text"))
+            .ok_or_else(|| anyhow!("{entity}: no text document"))?;
+        for batch in self.engine.query(query).into_batch_iter() {
+            let col = batch.column(i);
+            if let Some(list) = col.as_list_opt::<i32>() {
+                if !list.is_null(0) {
+                    let inner = list.value(0);
+                    if let Some(s) = inner.as_string_opt::<i32>() {
+                        return Ok(s.value(0).to_owned());
+                    }
+                }
+            }
+        }
+        Err(anyhow!("{entity}: empty"))
+    }
+}
+
+fn first_f64(col: &ArrayRef, row: usize) -> Option<f64> {
+    let list = col.as_list_opt::<i32>()?;
+    if list.is_null(row) {
+        return None;
+    }
+    let inner = list.value(row);
+    let values = inner.as_primitive_opt::<Float64Type>()?;
+    (!values.is_empty() && !values.is_null(0)).then(|| values.value(0))
+}
+
+fn duration_secs(col: &ArrayRef, row: usize) -> Option<f64> {
+    if col.is_null(row) {
+        return None;
+    }
+    match col.data_type() {
+        DataType::Duration(_) => col
+            .as_primitive_opt::<DurationNanosecondType>()
+            .map(|a| a.value(row) as f64 * 1e-9),
+        _ => None,
+    }
+}
+
+fn int(col: &ArrayRef, row: usize) -> Option<i64> {
+    if col.is_null(row) {
+        return None;
+    }
+    col.as_primitive_opt::<Int64Type>().map(|a| a.value(row))
+}

@@ -1,0 +1,433 @@
+//! Maps results to Rerun entities and writes the `.rrd` files. This module owns every entity
+//! path (see [`schema`]); the physics modules know nothing of Rerun.
+//!
+//! Files are written to a hidden temporary file beside the target and renamed when complete, so
+//! an error, Ctrl-C or a kill never leaves a truncated recording under its final name.
+
+pub mod blueprint;
+mod chart;
+mod contact;
+mod eta_sweep;
+mod flexion;
+pub mod sweep;
+pub mod style;
+
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
+
+use crate::error::InputError;
+use crate::model::Model;
+use crate::sweep::eta_values;
+
+/// The program version embedded in every recording.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Rerun application id of all recordings.
+pub const APP_ID: &str = "kneesim";
+
+/// The recordings `kneesim record` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RecordingKind {
+    Contact,
+    Flexion,
+    EtaSweep,
+}
+
+impl RecordingKind {
+    pub const ALL: [RecordingKind; 3] = [Self::Contact, Self::Flexion, Self::EtaSweep];
+
+    /// File name inside the output directory.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            Self::Contact => "contact.rrd",
+            Self::Flexion => "flexion.rrd",
+            Self::EtaSweep => "eta_sweep.rrd",
+        }
+    }
+}
+
+/// The timelines on every sample: `time` [s] and `theta_mdeg` (θ in millidegrees, rounded).
+#[derive(Debug, Clone, Default)]
+pub struct Timelines {
+    pub time: Vec<f64>,
+    pub theta_mdeg: Vec<i64>,
+}
+
+impl Timelines {
+    /// Timelines from time [s] and θ [rad] pairs.
+    pub fn from_samples(samples: impl Iterator<Item = (f64, f64)>) -> Self {
+        let mut tl = Self::default();
+        for (t, theta) in samples {
+            tl.time.push(t);
+            tl.theta_mdeg.push(theta_mdeg(theta));
+        }
+        tl
+    }
+
+    /// The time columns for the rows kept by `keep`.
+    fn columns(&self, keep: &[bool]) -> [TimeColumn; 2] {
+        let pick = |i: &usize| keep[*i];
+        let idx: Vec<usize> = (0..self.time.len()).filter(pick).collect();
+        [
+            TimeColumn::new_duration_secs("time", idx.iter().map(|&i| self.time[i])),
+            TimeColumn::new_sequence("theta_mdeg", idx.iter().map(|&i| self.theta_mdeg[i])),
+        ]
+    }
+}
+
+/// θ [rad] as the `theta_mdeg` sequence value.
+pub fn theta_mdeg(theta: f64) -> i64 {
+    (theta.to_degrees() * 1000.0).round() as i64
+}
+
+/// One logged scalar, as captured for `kneesim record --export-csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CapturedRow {
+    pub entity: String,
+    pub time: Option<f64>,
+    pub theta_mdeg: Option<i64>,
+    pub eta_g_per_m: Option<i64>,
+    pub value: f64,
+}
+
+/// Where a writer logs: the recording stream, and optionally a capture of every scalar sent.
+pub struct Out<'a> {
+    pub rec: &'a RecordingStream,
+    capture: Option<RefCell<Vec<CapturedRow>>>,
+}
+
+impl<'a> Out<'a> {
+    pub fn new(rec: &'a RecordingStream, capture: bool) -> Self {
+        Self {
+            rec,
+            capture: capture.then(|| RefCell::new(Vec::new())),
+        }
+    }
+
+    /// The captured scalars (empty without capture).
+    pub fn into_captured(self) -> Vec<CapturedRow> {
+        self.capture.map(RefCell::into_inner).unwrap_or_default()
+    }
+
+    fn capture(&self, row: impl FnOnce() -> CapturedRow) {
+        if let Some(c) = &self.capture {
+            c.borrow_mut().push(row());
+        }
+    }
+
+    /// Sends one scalar series column-wise on `time` and `theta_mdeg`; missing (None) and
+    /// non-finite values are left out. Returns the number of rows left out.
+    pub fn series(&self, path: &str, tl: &Timelines, values: &[Option<f64>]) -> anyhow::Result<usize> {
+        let keep: Vec<bool> = values.iter().map(|v| v.is_some_and(f64::is_finite)).collect();
+        let kept: Vec<f64> = values.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+        for (i, v) in values.iter().enumerate() {
+            if keep[i] {
+                self.capture(|| CapturedRow {
+                    entity: path.to_owned(),
+                    time: Some(tl.time[i]),
+                    theta_mdeg: Some(tl.theta_mdeg[i]),
+                    eta_g_per_m: None,
+                    value: v.unwrap_or_default(),
+                });
+            }
+        }
+        if kept.is_empty() {
+            return Ok(values.len());
+        }
+        self.rec.send_columns(
+            path,
+            tl.columns(&keep),
+            rerun::Scalars::new(kept.iter().copied()).columns_of_unit_batches()?,
+        )?;
+        Ok(values.len() - kept.len())
+    }
+
+    /// Sends a scalar series indexed by η only (`eta_g_per_m` timeline, η in g/m).
+    pub fn series_vs_eta(&self, path: &str, etas: &[f64], values: &[Option<f64>]) -> anyhow::Result<()> {
+        let idx: Vec<usize> = (0..values.len()).filter(|i| values[*i].is_some_and(f64::is_finite)).collect();
+        if idx.is_empty() {
+            return Ok(());
+        }
+        let key = |i: usize| (etas[i] * 1000.0).round() as i64;
+        for &i in &idx {
+            self.capture(|| CapturedRow {
+                entity: path.to_owned(),
+                time: None,
+                theta_mdeg: None,
+                eta_g_per_m: Some(key(i)),
+                value: values[i].unwrap_or_default(),
+            });
+        }
+        self.rec.send_columns(
+            path,
+            [TimeColumn::new_sequence("eta_g_per_m", idx.iter().map(|&i| key(i)))],
+            rerun::Scalars::new(idx.iter().map(|&i| values[i].unwrap_or_default())).columns_of_unit_batches()?,
+        )?;
+        Ok(())
+    }
+}
+
+/// Writes captured scalars as CSV: entity, time_s, theta_mdeg, eta_g_per_m, value (values in
+/// shortest round-trip form, so a reader gets the exact f64 back).
+pub fn captured_csv(rows: &[CapturedRow]) -> String {
+    let mut s = String::from("entity,time_s,theta_mdeg,eta_g_per_m,value\n");
+    for r in rows {
+        let o = |v: Option<String>| v.unwrap_or_default();
+        s.push_str(&format!(
+            "{},{},{},{},{:?}\n",
+            r.entity,
+            o(r.time.map(|t| format!("{t:?}"))),
+            o(r.theta_mdeg.map(|t| t.to_string())),
+            o(r.eta_g_per_m.map(|t| t.to_string())),
+            r.value
+        ));
+    }
+    s
+}
+
+/// Sends a per-sample archetype column-wise (one row per sample of `tl`).
+pub fn send_rows<I>(
+    rec: &RecordingStream,
+    path: &str,
+    tl: &Timelines,
+    columns: I,
+) -> anyhow::Result<()>
+where
+    I: IntoIterator<Item = rerun::SerializedComponentColumn>,
+{
+    let keep = vec![true; tl.time.len()];
+    rec.send_columns(path, tl.columns(&keep), columns)?;
+    Ok(())
+}
+
+/// The series' static styling: name, colour, width.
+pub fn style_series(
+    rec: &RecordingStream,
+    path: &str,
+    name: &str,
+    colour: style::Rgb,
+    width: f32,
+) -> anyhow::Result<()> {
+    rec.log_static(
+        path,
+        &rerun::SeriesLines::new()
+            .with_names([name])
+            .with_colors([rerun::Color::from_rgb(colour[0], colour[1], colour[2])])
+            .with_widths([width]),
+    )?;
+    Ok(())
+}
+
+/// Embeds the parameters (as TOML) and the program version.
+fn log_parameters(rec: &RecordingStream, model: &Model, what: &str) -> anyhow::Result<()> {
+    let text = format!(
+        "# kneesim {VERSION}: {what}\n# Reproduce with `kneesim record --params FILE` after saving this text as FILE.\n{}",
+        toml::to_string(&model.params)?
+    );
+    rec.log_static("parameters", &rerun::TextDocument::new(text))?;
+    Ok(())
+}
+
+/// FNV-1a, for stable recording ids derived from the parameters.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Recording id of a sweep: the same for every shard, so merged shards form one recording.
+pub fn sweep_recording_id(base: &crate::Params, vary: &[String]) -> anyhow::Result<u64> {
+    Ok(fnv1a(toml::to_string(base)?.as_bytes()) ^ fnv1a(vary.join(" ").as_bytes()))
+}
+
+/// Temporary files being written, removed if the process is interrupted.
+static PARTIAL: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Installs a Ctrl-C / SIGTERM handler that removes partial files before exiting with 130.
+pub fn install_interrupt_cleanup() {
+    let _ = ctrlc::set_handler(|| {
+        if let Ok(files) = PARTIAL.lock() {
+            for f in files.iter() {
+                let _ = std::fs::remove_file(f);
+            }
+        }
+        std::process::exit(130);
+    });
+}
+
+/// Checks that `dir` exists or can be created and that files can be created in it.
+pub fn check_output_dir(dir: &Path) -> Result<(), InputError> {
+    let err = |e: std::io::Error| InputError::OutputDir {
+        path: dir.display().to_string(),
+        reason: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(err)?;
+    tempfile::Builder::new()
+        .prefix(".kneesim-write-test")
+        .tempfile_in(dir)
+        .map_err(err)?;
+    Ok(())
+}
+
+/// Opens a recording on a temporary file in `dir`, lets `write` fill it, then renames it to
+/// `dir/name`. On error the temporary file is removed and nothing is left under `name`.
+pub fn write_atomically<T>(
+    dir: &Path,
+    name: &str,
+    recording_id: u64,
+    write: impl FnOnce(&RecordingStream) -> anyhow::Result<T>,
+) -> anyhow::Result<(PathBuf, T)> {
+    let tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".partial")
+        .tempfile_in(dir)?
+        .into_temp_path();
+    PARTIAL.lock().expect("lock").push(tmp.to_path_buf());
+    let result = (|| {
+        let rec = RecordingStreamBuilder::new(APP_ID)
+            .recording_id(format!("kneesim-{recording_id:016x}"))
+            .save(tmp.to_path_buf())?;
+        let out = write(&rec)?;
+        rec.flush_blocking()?;
+        drop(rec);
+        Ok::<T, anyhow::Error>(out)
+    })();
+    PARTIAL
+        .lock()
+        .expect("lock")
+        .retain(|p| p.as_path() != AsRef::<Path>::as_ref(&tmp));
+    let out = result?;
+    let target = dir.join(name);
+    set_shareable(&tmp)?;
+    tmp.persist(&target)?;
+    Ok((target, out))
+}
+
+/// Temporary files are private (0600); finished recordings are for sharing (0644).
+pub fn set_shareable(path: &Path) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o644))?;
+    }
+    #[cfg(not(unix))]
+    let _ = path;
+    Ok(())
+}
+
+/// Approximate size of the default recordings for a model [bytes]: the scalar series dominate
+/// at about 24 bytes per logged value (Rerun 0.36, two timelines).
+pub fn estimated_bytes(model: &Model, kinds: &[RecordingKind]) -> f64 {
+    let n = model.grid.len() as f64;
+    let per_sample = 24.0;
+    let mut total = 0.0;
+    for k in kinds {
+        total += match k {
+            RecordingKind::Contact => 3.0e6,
+            RecordingKind::Flexion => flexion::SERIES_PER_SAMPLE as f64 * per_sample * n,
+            RecordingKind::EtaSweep => {
+                eta_values(&model.params).len() as f64
+                    * eta_sweep::SERIES_PER_RUN as f64
+                    * per_sample
+                    * n
+            }
+        };
+    }
+    total
+}
+
+/// Refuses runs whose recordings would exceed `recording.max_output_mib`.
+pub fn check_size(model: &Model, kinds: &[RecordingKind]) -> Result<(), InputError> {
+    let need = estimated_bytes(model, kinds) / (1024.0 * 1024.0);
+    let limit = model.params.recording.max_output_mib;
+    if need > limit {
+        let dt = model.params.trajectory.dt_s;
+        return Err(InputError::TooLarge {
+            dt,
+            samples: model.grid.len() as u64,
+            need_mib: need,
+            limit_mib: limit,
+            min_dt: dt * need / limit,
+        });
+    }
+    Ok(())
+}
+
+/// Writes the chosen recordings into `dir`; returns the files written and, with `capture`,
+/// every scalar each file received.
+pub fn write_recordings(
+    model: &Model,
+    dir: &Path,
+    kinds: &[RecordingKind],
+    capture: bool,
+) -> anyhow::Result<Vec<(PathBuf, Vec<CapturedRow>)>> {
+    let params_hash = fnv1a(toml::to_string(&model.params)?.as_bytes());
+    let mut files = Vec::new();
+    for &kind in kinds {
+        let id = params_hash ^ fnv1a(kind.file_name().as_bytes());
+        let written = write_atomically(dir, kind.file_name(), id, |rec| {
+            let out = Out::new(rec, capture);
+            match kind {
+                RecordingKind::Contact => contact::write(&out, model)?,
+                RecordingKind::Flexion => {
+                    flexion::write(&out, model)?;
+                }
+                RecordingKind::EtaSweep => eta_sweep::write(&out, model, &crate::sweep::eta_sweep(model)?)?,
+            }
+            Ok(out.into_captured())
+        })?;
+        files.push(written);
+    }
+    Ok(files)
+}
+
+/// One entity of the public contract: path, archetype, unit.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SchemaEntry {
+    pub path: String,
+    pub archetype: &'static str,
+    pub unit: &'static str,
+}
+
+/// Every entity path this module writes, per recording (the public contract of RECORDINGS.md).
+pub fn schema(kind: RecordingKind, model: &Model) -> Vec<SchemaEntry> {
+    match kind {
+        RecordingKind::Contact => contact::schema(),
+        RecordingKind::Flexion => flexion::schema(),
+        RecordingKind::EtaSweep => eta_sweep::schema(&eta_values(&model.params)),
+    }
+}
+
+fn entry(path: impl Into<String>, archetype: &'static str, unit: &'static str) -> SchemaEntry {
+    SchemaEntry {
+        path: path.into(),
+        archetype,
+        unit,
+    }
+}
+
+/// A 2D polyline as Rerun points.
+fn strip(points: &[nalgebra::Vector2<f64>]) -> Vec<[f32; 2]> {
+    points.iter().map(|p| [p.x as f32, p.y as f32]).collect()
+}
+
+fn colour(c: style::Rgb) -> rerun::Color {
+    rerun::Color::from_rgb(c[0], c[1], c[2])
+}
+
+/// A robust initial Y range for a plot: the 2nd–98th percentile of the values, widened by a
+/// margin, so that singular spikes near θ = 0 do not flatten everything else.
+pub fn robust_range(values: &mut Vec<f64>) -> [f64; 2] {
+    values.retain(|v| v.is_finite());
+    if values.is_empty() {
+        return [-1.0, 1.0];
+    }
+    values.sort_by(f64::total_cmp);
+    let q = |p: f64| values[((values.len() - 1) as f64 * p).round() as usize];
+    let (lo, hi) = (q(0.02).min(0.0), q(0.98).max(0.0));
+    let pad = 0.15 * (hi - lo).max(1e-9);
+    [lo - pad, hi + pad]
+}

@@ -1,0 +1,50 @@
+//! Names and colours used in every view, so a case looks the same everywhere.
+
+use crate::model::KneeCase;
+
+/// RGB colour.
+pub type Rgb = [u8; 3];
+
+/// Colour of a knee case with (`exo`) or without the exoskeleton: BJK blue, PJ red; the
+/// case without the exoskeleton is the lighter shade.
+pub fn case_colour(case: KneeCase, exo: bool) -> Rgb {
+    match (case, exo) {
+        (KneeCase::Bjk, true) => [31, 119, 180],
+        (KneeCase::Bjk, false) => [120, 180, 230],
+        (KneeCase::Pj, true) => [214, 39, 40],
+        (KneeCase::Pj, false) => [250, 150, 140],
+    }
+}
+
+/// Series name of a knee case.
+pub fn case_name(case: KneeCase, exo: bool) -> String {
+    if exo {
+        format!("{} + exo", case.label())
+    } else {
+        format!("{} no exo", case.label())
+    }
+}
+
+/// Line width of a knee case (the exoskeleton case is drawn heavier).
+pub fn case_width(exo: bool) -> f32 {
+    if exo { 2.5 } else { 1.5 }
+}
+
+/// Colour of contact model 1, 2 or 3 (Table 1's green dash for Model 2, blue for Model 3).
+pub fn model_colour(i: usize) -> Rgb {
+    [[44, 160, 44], [148, 103, 189], [31, 119, 180]][i]
+}
+
+/// Colour of the tibia in the contact scenes (Table 1's red ellipse).
+pub const TIBIA: Rgb = [200, 60, 60];
+/// Colour of the contact point.
+pub const CONTACT: Rgb = [255, 200, 0];
+/// Colour of Ci.
+pub const INITIAL_CONTACT: Rgb = [255, 255, 255];
+/// Colour of the leg segments.
+pub const LEG: Rgb = [200, 200, 200];
+/// Colour of the rolling and sliding series (Fig. 4).
+pub const ROLL: Rgb = [31, 119, 180];
+pub const SLIDE: Rgb = [255, 127, 14];
+/// Colours of the trajectory series θ, θ̇, θ̈.
+pub const TRAJECTORY: Rgb = [180, 180, 180];

@@ -1,0 +1,421 @@
+//! `kneesim summary`: the numbers the paper reports, computed by this model, as a readable
+//! table. The same [`Summary`] feeds the README's comparison table and the tests.
+
+use std::fmt::Write as _;
+
+use crate::contact::{self, ContactModel, ContactSample};
+use crate::dynamics::{CaseSample, inverse_dynamics};
+use crate::exoskeleton::Assembly;
+use crate::flexion::{FlexionRun, FlexionSample, FlexionSummary};
+use crate::model::{KneeCase, Model};
+use crate::params::Params;
+use crate::trajectory::Side;
+
+/// Angles of the load table [deg] (the paper's landmarks; 15° and 95° are the phase switches).
+pub const TABLE_ANGLES_DEG: [f64; 7] = [-5.0, 15.0, 20.0, 45.0, 90.0, 95.0, 115.0];
+
+/// The paper's f_r either side of θ = 0 (obs. 3) [N], by η [kg/m].
+pub const PAPER_ZERO_CROSSING: [(f64, f64, f64); 2] = [(0.5, 39.0, -24.0), (1.0, 73.0, -51.0)];
+
+/// One row of the load table: both knees, with and without the exoskeleton.
+#[derive(Debug, Clone)]
+pub struct LoadRow {
+    pub label: String,
+    pub theta_deg: f64,
+    pub t: f64,
+    /// [BJK, PJ].
+    pub cases: [CaseSample; 2],
+}
+
+/// f_r either side of θ = 0 at one η, for both assembly readings.
+#[derive(Debug, Clone)]
+pub struct ZeroCrossing {
+    pub eta: f64,
+    pub paper: (f64, f64),
+    pub theta_before_deg: f64,
+    pub theta_after_deg: f64,
+    /// [BJK, PJ] (before, after) with the exoskeleton; None where singular.
+    pub exo: [(Option<f64>, Option<f64>); 2],
+    /// The same with K nearest Ci at every sample (the alternative assembly reading).
+    pub exo_nearest_ci: [(Option<f64>, Option<f64>); 2],
+    pub no_exo: [(Option<f64>, Option<f64>); 2],
+}
+
+/// Contact-kinematics numbers (Sec. 3.1).
+#[derive(Debug, Clone)]
+pub struct ContactSummary {
+    /// θ [deg] and contact x [mm] of Models 1–3.
+    pub positions: Vec<(f64, [f64; 3])>,
+    /// Model 1's s_roll/s_slide (constant by construction, read back from the integration).
+    pub model1_ratio_min_max: (f64, f64),
+    /// Model 3: s_roll/s_slide over the whole range = mean v_roll / mean v_slide at constant ω.
+    pub model3_ratio_of_means: f64,
+    /// Model 3: median of the pointwise v_roll/v_slide on the output grid (where defined).
+    pub model3_median_ratio: f64,
+    /// Model 3: v_roll/v_slide at θ = 0.
+    pub model3_ratio_at_zero: f64,
+    /// Model 3: the θ range where v_slide < 0 (forward sliding) [deg].
+    pub model3_forward_sliding_deg: Option<(f64, f64)>,
+    /// First θ where Model 2's contact position goes negative [deg].
+    pub model2_negative_from_deg: Option<f64>,
+    /// Model 3 contact x stays ≥ 0 over the range.
+    pub model3_min_x: f64,
+    /// max |r_derived − r_Eq8| [mm] and where [deg].
+    pub max_r_difference_mm: (f64, f64),
+    /// r_derived − r_Eq8 at θ = 0 [mm].
+    pub r_difference_at_zero_mm: f64,
+    /// Model 3's s_roll at θ_max from the integration and from Eq. 7a [mm].
+    pub model3_s_roll_end: (f64, f64),
+}
+
+/// Everything `kneesim summary` prints.
+#[derive(Debug, Clone)]
+pub struct Summary {
+    pub eta: f64,
+    pub rows: Vec<LoadRow>,
+    pub flexion: FlexionSummary,
+    pub zero_crossings: Vec<ZeroCrossing>,
+    pub contact: ContactSummary,
+    pub switch_angles_deg: [f64; 2],
+}
+
+/// Runs everything the summary needs.
+pub fn compute(model: &Model) -> anyhow::Result<Summary> {
+    let samples = FlexionRun::new(model, false)?.collect_all()?;
+    let mut flexion = FlexionSummary::default();
+    flexion.update(&samples);
+    let mut rows = Vec::new();
+    for &deg in &TABLE_ANGLES_DEG {
+        let theta = deg.to_radians();
+        if theta < model.profile.theta_start - 1e-12 || theta > model.profile.theta_end + 1e-12 {
+            continue;
+        }
+        let t = model.profile.time_at(theta);
+        let is_switch = model
+            .profile
+            .switch_times()
+            .iter()
+            .any(|s| (s - t).abs() < 1e-9);
+        let sides: &[(Side, &str)] = if is_switch {
+            &[(Side::Before, " (before switch)"), (Side::After, " (after switch)")]
+        } else {
+            &[(Side::After, "")]
+        };
+        for &(side, suffix) in sides {
+            rows.push(LoadRow {
+                label: format!("{deg}°{suffix}"),
+                theta_deg: deg,
+                t,
+                cases: evaluate_at(model, &samples, t, side)?,
+            });
+        }
+    }
+    let mut zero_crossings = Vec::new();
+    for &(eta, before, after) in &PAPER_ZERO_CROSSING {
+        zero_crossings.push(zero_crossing(&model.params, eta, (before, after))?);
+    }
+    Ok(Summary {
+        eta: model.params.exo.eta_kg_per_m,
+        rows,
+        flexion,
+        zero_crossings,
+        contact: contact_summary(&model.params)?,
+        switch_angles_deg: model.profile.switch_angles().map(f64::to_degrees),
+    })
+}
+
+/// Both knees at time t, on the assembly branch of the nearest grid sample.
+pub fn evaluate_at(
+    model: &Model,
+    samples: &[FlexionSample],
+    t: f64,
+    side: Side,
+) -> anyhow::Result<[CaseSample; 2]> {
+    let i = ((t / model.grid.dt()).round() as usize).min(samples.len() - 1);
+    let motion = model.profile.at_side(t, side);
+    let mut out = Vec::with_capacity(2);
+    for c in 0..2 {
+        let near = samples[i].cases[c].dyad.k;
+        out.push(
+            inverse_dynamics(&model.calf, &model.knees[c], &model.dyads[c], &motion, near)
+                .map_err(|u| anyhow::anyhow!("unreachable posture at t = {t}: |AO| = {}", u.ao))?,
+        );
+    }
+    Ok([out[0], out[1]])
+}
+
+fn zero_crossing(base: &Params, eta: f64, paper: (f64, f64)) -> anyhow::Result<ZeroCrossing> {
+    let run = |assembly: Assembly| -> anyhow::Result<FlexionSummary> {
+        let mut p = base.clone();
+        p.exo.eta_kg_per_m = eta;
+        p.exo.assembly = assembly;
+        let model = Model::new(p)?;
+        let mut s = FlexionSummary::default();
+        let mut run = FlexionRun::new(&model, false)?;
+        while let Some(chunk) = run.next_chunk(1 << 16) {
+            s.update(&chunk?);
+        }
+        Ok(s)
+    };
+    let (cont, near) = (run(Assembly::Continuity)?, run(Assembly::NearestCi)?);
+    let pick = |s: &FlexionSummary, f: fn(&crate::flexion::CaseSummary) -> (Option<f64>, Option<f64>)| {
+        [f(&s.cases[0]), f(&s.cases[1])]
+    };
+    let b = &cont.cases[0];
+    Ok(ZeroCrossing {
+        eta,
+        paper,
+        theta_before_deg: b.theta_before_zero.unwrap_or(f64::NAN).to_degrees(),
+        theta_after_deg: b.theta_after_zero.unwrap_or(f64::NAN).to_degrees(),
+        exo: pick(&cont, |c| (c.f_r_before_zero, c.f_r_after_zero)),
+        exo_nearest_ci: pick(&near, |c| (c.f_r_before_zero, c.f_r_after_zero)),
+        no_exo: pick(&cont, |c| (c.f_r_no_exo_before_zero, c.f_r_no_exo_after_zero)),
+    })
+}
+
+/// Contact samples of one model on the contact scenario's grid.
+pub fn contact_run(model: &ContactModel, thetas: &[f64]) -> anyhow::Result<Vec<ContactSample>> {
+    Ok(model
+        .solve(thetas)?
+        .iter()
+        .map(|s| model.sample(s))
+        .collect())
+}
+
+/// The first θ in [lo, hi] where Model 2's contact x crosses zero (bisection on the integration).
+fn first_zero(model: &ContactModel, grid: &[f64], xs: &[f64]) -> anyhow::Result<Option<f64>> {
+    let Some(k) = xs.iter().position(|x| *x < 0.0) else {
+        return Ok(None);
+    };
+    if k == 0 {
+        return Ok(Some(grid[0]));
+    }
+    let (mut lo, mut hi) = (grid[k - 1], grid[k]);
+    let start = model.solve(&[lo])?[0];
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        let x = model.sample(&model.advance(&start, mid)?).contact.x;
+        if x < 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(Some(0.5 * (lo + hi)))
+}
+
+/// The contact numbers of Sec. 3.1 from the three models.
+pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
+    let cp = &p.contact;
+    let models = contact::paper_models(cp);
+    let grid = contact::theta_grid(cp);
+    let runs: Vec<Vec<ContactSample>> = models
+        .iter()
+        .map(|m| contact_run(m, &grid))
+        .collect::<anyhow::Result<_>>()?;
+    let mut angles = vec![cp.theta_min_deg];
+    angles.extend((0..).map(|k| 10.0 * k as f64).take_while(|a| *a <= cp.theta_max_deg + 1e-9));
+    let at: Vec<Vec<ContactSample>> = models
+        .iter()
+        .map(|m| contact_run(m, &angles.iter().map(|a| a.to_radians()).collect::<Vec<_>>()))
+        .collect::<anyhow::Result<_>>()?;
+    let positions = angles
+        .iter()
+        .enumerate()
+        .map(|(i, a)| (*a, [at[0][i].contact.x, at[1][i].contact.x, at[2][i].contact.x]))
+        .collect();
+    let ratios1: Vec<f64> = runs[0]
+        .iter()
+        .filter(|s| s.state.theta.abs() > 1e-9)
+        .map(|s| s.s_roll() / s.s_slide())
+        .collect();
+    let m3 = &runs[2];
+    let (first, last) = (m3.first().expect("grid"), m3.last().expect("grid"));
+    let ratio_of_means = (last.s_roll() - first.s_roll()) / (last.s_slide() - first.s_slide());
+    let mut pointwise: Vec<f64> = m3.iter().filter_map(|s| s.roll_slide_ratio()).collect();
+    pointwise.sort_by(f64::total_cmp);
+    let median = pointwise[pointwise.len() / 2];
+    let zero = models[2].sample(&models[2].initial_state());
+    let backward: Vec<f64> = m3
+        .iter()
+        .filter(|s| s.ds_slide < 0.0)
+        .map(|s| s.state.theta.to_degrees())
+        .collect();
+    let xs2: Vec<f64> = runs[1].iter().map(|s| s.contact.x).collect();
+    let eq8 = crate::knee::Polynomial::new(p.knee.eq8_mm.clone());
+    let diffs: Vec<(f64, f64)> = m3
+        .iter()
+        .map(|s| {
+            let r = models[2].derived_radial(&s.state).expect("Model 3").r;
+            (r - eq8.value(s.state.theta), s.state.theta.to_degrees())
+        })
+        .collect();
+    let max_diff = diffs
+        .iter()
+        .copied()
+        .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
+        .expect("grid");
+    let roll7 = crate::knee::Polynomial::new(cp.model3.eq7_roll.clone());
+    Ok(ContactSummary {
+        positions,
+        model1_ratio_min_max: (
+            ratios1.iter().copied().fold(f64::INFINITY, f64::min),
+            ratios1.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ),
+        model3_ratio_of_means: ratio_of_means,
+        model3_median_ratio: median,
+        model3_ratio_at_zero: zero.roll_slide_ratio().unwrap_or(f64::NAN),
+        model3_forward_sliding_deg: backward
+            .first()
+            .zip(backward.last())
+            .map(|(a, b)| (*a, *b)),
+        model2_negative_from_deg: first_zero(&models[1], &grid, &xs2)?.map(f64::to_degrees),
+        model3_min_x: m3.iter().map(|s| s.contact.x).fold(f64::INFINITY, f64::min),
+        max_r_difference_mm: (max_diff.0.abs(), max_diff.1),
+        r_difference_at_zero_mm: models[2]
+            .derived_radial(&models[2].initial_state())
+            .expect("Model 3")
+            .r
+            - eq8.value(0.0),
+        model3_s_roll_end: (
+            last.s_roll(),
+            -roll7.value(cp.theta_max_deg.to_radians()) * cp.model3.femur_major_mm,
+        ),
+    })
+}
+
+fn opt(v: Option<f64>, w: usize, prec: usize) -> String {
+    match v {
+        Some(x) => format!("{x:>w$.prec$}"),
+        None => format!("{:>w$}", "singular"),
+    }
+}
+
+impl std::fmt::Display for Summary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Knee loads on the calf, η = {} kg/m (phase switches at {:.1}° and {:.1}°; the paper's text says 20° and 95°)",
+            self.eta, self.switch_angles_deg[0], self.switch_angles_deg[1]
+        );
+        let _ = writeln!(
+            s,
+            "{:<22} {:>9} | {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} {:>9} | {:>8} {:>8} {:>8} {:>8}",
+            "θ", "t [s]", "f_r BJK", "f_r BJK", "f_r PJ", "f_r PJ", "f_θ BJK", "f_θ BJK", "f_θ PJ", "f_θ PJ",
+            "τ_a BJK", "τ_a BJK", "τ_a PJ", "τ_a PJ"
+        );
+        let _ = writeln!(
+            s,
+            "{:<22} {:>9} | {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} {:>9} | {:>8} {:>8} {:>8} {:>8}",
+            "", "", "no exo", "exo", "no exo", "exo", "no exo", "exo", "no exo", "exo", "no exo", "exo", "no exo", "exo"
+        );
+        for r in &self.rows {
+            let exo = |c: &CaseSample, g: fn(&crate::dynamics::CalfLoads) -> f64| {
+                c.exo.as_ref().ok().map(|e| g(&e.loads))
+            };
+            let [b, p] = &r.cases;
+            let _ = writeln!(
+                s,
+                "{:<22} {:>9.4} | {:>9.3} {} {:>9.3} {} | {:>9.3} {} {:>9.3} {} | {:>8.3} {} {:>8.3} {}",
+                r.label,
+                r.t,
+                b.no_exo.f_r,
+                opt(exo(b, |l| l.f_r), 9, 3),
+                p.no_exo.f_r,
+                opt(exo(p, |l| l.f_r), 9, 3),
+                b.no_exo.f_theta,
+                opt(exo(b, |l| l.f_theta), 9, 3),
+                p.no_exo.f_theta,
+                opt(exo(p, |l| l.f_theta), 9, 3),
+                b.no_exo.tau_a,
+                opt(exo(b, |l| l.tau_a), 8, 3),
+                p.no_exo.tau_a,
+                opt(exo(p, |l| l.tau_a), 8, 3),
+            );
+        }
+        let _ = writeln!(s, "forces in N (f_r > 0: bone in compression), torques in N·m (> 0 flexes)");
+        let _ = writeln!(s);
+        let _ = writeln!(s, "f_r at the samples just before and just after θ = 0 (obs. 3), with the exoskeleton [N]");
+        let _ = writeln!(
+            s,
+            "{:>10} {:>18} | {:>22} | {:>22} | {:>22} | {:>22}",
+            "η [kg/m]", "paper (0⁻, 0⁺)", "BJK (continuity)", "PJ (continuity)", "BJK (K nearest Ci)", "BJK without exo"
+        );
+        for z in &self.zero_crossings {
+            let pair = |p: (Option<f64>, Option<f64>)| format!("({}, {})", opt(p.0, 9, 2), opt(p.1, 9, 2));
+            let _ = writeln!(
+                s,
+                "{:>10.2} {:>18} | {:>22} | {:>22} | {:>22} | {:>22}",
+                z.eta,
+                format!("({}, {})", z.paper.0, z.paper.1),
+                pair(z.exo[0]),
+                pair(z.exo[1]),
+                pair(z.exo_nearest_ci[0]),
+                pair(z.no_exo[0]),
+            );
+        }
+        if let Some(z) = self.zero_crossings.first() {
+            let _ = writeln!(
+                s,
+                "samples at θ = {:.5}° and {:.5}°; PJ's f_r there scales like 1/sin θ, so it depends on dt",
+                z.theta_before_deg, z.theta_after_deg
+            );
+        }
+        let _ = writeln!(s);
+        let fs = &self.flexion;
+        for c in KneeCase::ALL {
+            let cs = fs.case(c);
+            let _ = writeln!(
+                s,
+                "{:<4} largest r − r(θ_start) = {:7.3} mm | largest condition number = {:10.4e} | singular samples = {} | smallest |bend| = {:.3}° | max Newton–Euler residual = {:.1e} N | max |power residual| = {:.1e} W",
+                c.label(),
+                cs.r_growth * 1e3,
+                cs.max_condition,
+                cs.singular_samples,
+                cs.min_abs_bend.to_degrees(),
+                cs.max_residual,
+                cs.max_power_residual
+            );
+        }
+        let _ = writeln!(s, "(the paper: r grows by about 30 mm, Fig. 5)");
+        let _ = writeln!(s);
+        let c = &self.contact;
+        let _ = writeln!(s, "Contact position from the IPTC [mm] (Fig. 3)");
+        let _ = writeln!(s, "{:>8} {:>10} {:>10} {:>10}", "θ [°]", "Model 1", "Model 2", "Model 3");
+        for (a, x) in &c.positions {
+            let _ = writeln!(s, "{:>8.1} {:>10.3} {:>10.3} {:>10.3}", a, x[0], x[1], x[2]);
+        }
+        let _ = writeln!(
+            s,
+            "Model 1 s_roll/s_slide: {:.6} to {:.6} (paper: 1.7)",
+            c.model1_ratio_min_max.0, c.model1_ratio_min_max.1
+        );
+        let _ = writeln!(
+            s,
+            "Model 3 average v_roll/v_slide = mean v_roll / mean v_slide over the range (= s_roll/s_slide at the end): {:.3}; median of the pointwise ratio: {:.3}; at θ = 0: {:.3} (paper: 1.69)",
+            c.model3_ratio_of_means, c.model3_median_ratio, c.model3_ratio_at_zero
+        );
+        if let Some((a, b)) = c.model3_forward_sliding_deg {
+            let _ = writeln!(s, "Model 3 slides forward (v_slide < 0) from {a:.2}° to {b:.2}° of the output grid");
+        }
+        let _ = writeln!(
+            s,
+            "Model 2 contact position negative beyond θ = {} (paper: Model 2 gives negative positions); Model 3's smallest: {:.3} mm",
+            c.model2_negative_from_deg
+                .map_or("never".to_owned(), |a| format!("{a:.4}°")),
+            c.model3_min_x
+        );
+        let _ = writeln!(
+            s,
+            "largest |r_derived − r_Eq8| = {:.4} mm at θ = {:.2}° ({:.4} mm at θ = 0)",
+            c.max_r_difference_mm.0, c.max_r_difference_mm.1, c.r_difference_at_zero_mm
+        );
+        let _ = writeln!(
+            s,
+            "Model 3 s_roll at the last angle: {:.3} mm integrated, {:.3} mm from Eq. 7a",
+            c.model3_s_roll_end.0, c.model3_s_roll_end.1
+        );
+        f.write_str(&s)
+    }
+}
