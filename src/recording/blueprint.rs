@@ -282,7 +282,7 @@ pub fn send(rec: &RecordingStream, app_id: &'static str, tag: u64, root: &Node, 
     bp_rec.log(
         "time_panel",
         &bp::TimePanelBlueprint::new()
-            .with_state(PanelState::Expanded)
+            .with_state(PanelState::Collapsed)
             .with_timeline(TimelineName(timeline.into())),
     )?;
     bp_rec.log("blueprint_panel", &bp::PanelBlueprint::new().with_state(PanelState::Collapsed))?;

@@ -143,12 +143,12 @@ pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<()> {
         .iter()
         .flat_map(|r| r.iter().filter_map(|s| s.roll_slide_ratio()))
         .collect();
-    bp::send(rec, super::APP_ID, 0x02, &layout(model, robust_range(&mut ratios)), "theta_mdeg")
+    bp::send(rec, super::APP_ID, 0x02, &layout(model, robust_range(&mut ratios)), "time")
 }
 
 fn layout(model: &Model, ratio_range: [f64; 2]) -> Node {
     let x0 = model.params.contact.initial_contact_x_mm;
-    let bounds = [x0 - 75.0, x0 + 45.0, -45.0, 70.0];
+    let bounds = [x0 - 80.0, x0 + 50.0, -45.0, 75.0];
     let scene = |i: usize, title: &str| {
         bp::spatial2d(title, "contact")
             .contents(&[&format!("$origin/model{i}/**")])

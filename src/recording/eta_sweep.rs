@@ -145,7 +145,7 @@ pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Res
             ranges.push(robust_range(&mut v));
         }
     }
-    bp::send(rec, super::APP_ID, 0x03, &layout(&ranges, &charts), "theta_mdeg")
+    bp::send(rec, super::APP_ID, 0x03, &layout(&ranges, &charts), "time")
 }
 
 fn layout(ranges: &[[f64; 2]], charts: &[[f64; 4]]) -> Node {

@@ -336,7 +336,7 @@ fn layout(model: &Model, series: &[Series], shown: &[FlexionSample]) -> Node {
     let reach = model.dyads[0].l1 + model.dyads[0].l2 + 0.05;
     let leg_bounds = [-0.45, 0.35, -reach.min(0.75), 0.25];
     let x0 = model.params.contact.initial_contact_x_mm;
-    let condyle_bounds = [x0 - 60.0, x0 + 50.0, -45.0, 55.0];
+    let condyle_bounds = [x0 - 75.0, x0 + 55.0, -45.0, 75.0];
     let plot = |name: &str, prefix: &str| bp::time_series(name, &[&format!("{prefix}/**")]).y_range_from(range_of(series, prefix, shown));
     bp::vertical(vec![
         bp::horizontal(vec![
