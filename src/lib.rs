@@ -26,4 +26,4 @@ pub mod readback;
 pub mod recording;
 pub mod sweep;
 
-pub use readback::{RecordingFile, SeriesRow, read_series};
+pub use readback::{RecordingFile, SeriesRow, nearest_theta, nearest_time, read_series, round_sig};

@@ -27,6 +27,37 @@ pub struct SeriesRow {
     pub value: f64,
 }
 
+/// The row whose θ is nearest to `theta_deg` (the first of equally near ones).
+pub fn nearest_theta(rows: &[SeriesRow], theta_deg: f64) -> Option<&SeriesRow> {
+    let target = (theta_deg * 1000.0).round() as i64;
+    rows.iter().min_by_key(|r| (r.theta_mdeg - target).abs())
+}
+
+/// The row nearest to time `t` [s].
+pub fn nearest_time(rows: &[SeriesRow], t: f64) -> Option<&SeriesRow> {
+    rows.iter().min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+}
+
+/// `x` rounded to `digits` significant digits, as text that is identical on every machine
+/// (for snapshots): `-12.3457`, `0.000123457`, `1.23457e7`.
+pub fn round_sig(x: f64, digits: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{}", if x == 0.0 { 0.0 } else { x });
+    }
+    let mag = x.abs().log10().floor() as i32;
+    if !(-5..=6).contains(&mag) {
+        return format!("{:.*e}", digits.saturating_sub(1), x);
+    }
+    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    // "-0.000" → "0.000"
+    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+        s.trim_start_matches('-').to_owned()
+    } else {
+        s
+    }
+}
+
 /// A recording file loaded for queries.
 pub struct RecordingFile {
     engine: QueryEngine<rerun::dataframe::StorageEngine>,
@@ -121,6 +152,34 @@ impl RecordingFile {
                     theta_mdeg: int(th, r).ok_or_else(|| anyhow!("{entity}: row {r} has no θ"))?,
                     value,
                 });
+            }
+        }
+        Ok(rows)
+    }
+
+    /// A scalar series against any one timeline: (raw index value, value) rows — sequence
+    /// numbers as they are, durations in nanoseconds.
+    pub fn series_on(&self, entity: &str, timeline: &str) -> anyhow::Result<Vec<(i64, f64)>> {
+        use rerun::dataframe::external::re_chunk_store::ColumnDescriptor as C;
+        let query = self.query(entity, timeline);
+        let columns = self.engine.selected_schema_for_query(&query);
+        let index_i = columns
+            .iter()
+            .position(|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == timeline))
+            .ok_or_else(|| anyhow!("{entity}: no `{timeline}` timeline"))?;
+        let value_i = columns
+            .iter()
+            .position(|c| matches!(c, C::Component(d) if d.component.as_str() == "Scalars:scalars"))
+            .ok_or_else(|| anyhow!("{entity}: no scalar series here"))?;
+        let mut rows = Vec::new();
+        for batch in self.engine.query(query).into_batch_iter() {
+            let (idx, v) = (batch.column(index_i), batch.column(value_i));
+            for r in 0..batch.num_rows() {
+                let Some(value) = first_f64(v, r) else { continue };
+                let i = int(idx, r)
+                    .or_else(|| duration_secs(idx, r).map(|s| (s * 1e9).round() as i64))
+                    .ok_or_else(|| anyhow!("{entity}: row {r} has no index"))?;
+                rows.push((i, value));
             }
         }
         Ok(rows)
