@@ -396,7 +396,7 @@ pub fn model1(p: &ContactParams) -> ContactModel {
     let ext_centre = x0 + Vector2::new(0.0, m.extension_radius_mm);
     let joint = ext_centre + m.extension_radius_mm * profile::normal(phi_switch);
     let flex_centre = joint - m.flexion_radius_mm * profile::normal(phi_switch);
-    let phi_lo = -FRAC_PI_2 - (p.theta_max_deg.max(m.switch_deg) + 60.0).to_radians();
+    let phi_lo = -FRAC_PI_2 - (p.theta_max_deg.max(m.switch_deg) + 15.0).to_radians();
     let start = flex_centre + m.flexion_radius_mm * profile::normal(phi_lo);
     let chain = ArcChain::new(
         start,
