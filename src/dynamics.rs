@@ -4,7 +4,7 @@
 use nalgebra::Vector2;
 
 use crate::exoskeleton::{Dyad, DyadMotion, DyadPosition, PinForces, Singular};
-use crate::knee::{KneeModel, KneeState, e_r, e_theta};
+use crate::knee::{KneeModel, KneeState};
 use crate::trajectory::Motion;
 
 /// The calf: one lumped mass at O with optional inertia J_O about O.
@@ -39,8 +39,9 @@ impl Calf {
     /// f_r = m(r̈ − rθ̇²) − mg sinθ − f_er;  f_θ = m(2ṙθ̇ + rθ̈) − mg cosθ − f_eθ;
     /// τ_a = Jθ̈ + 2mrṙθ̇ − rmg cosθ − τ_e (the paper prints 2mrθ̇; d(Jθ̇)/dt gives 2mrṙθ̇).
     pub fn loads(&self, m: &Motion, k: &KneeState, f_e: Vector2<f64>) -> CalfLoads {
-        let (s, c) = m.theta.sin_cos();
-        let (f_er, f_et) = (f_e.dot(&e_r(m.theta)), f_e.dot(&e_theta(m.theta)));
+        // sin θ = −e_r·y, cos θ = e_r·x (MODEL.md §1).
+        let (s, c) = (-k.e_r.y, k.e_r.x);
+        let (f_er, f_et) = (f_e.dot(&k.e_r), f_e.dot(&k.e_theta));
         let mg = self.mass * self.gravity;
         CalfLoads {
             f_r: self.mass * (k.r_ddot - k.r * m.omega * m.omega) - mg * s - f_er,

@@ -29,12 +29,59 @@ impl FlexionSample {
     }
 }
 
+/// The Model 3 condyle along the trajectory: integrated exactly at node samples every
+/// `stride` samples (the scene rate), cubic Hermite dense output in between.
+struct CondyleTrack {
+    stride: usize,
+    /// The nodes around the current sample: (index, state).
+    a: (usize, ContactState),
+    b: (usize, ContactState),
+}
+
+impl CondyleTrack {
+    fn new(m: &Model, stride: usize) -> anyhow::Result<Self> {
+        let theta = |i: usize| m.profile.at(m.grid.time(i)).theta;
+        let start = m.condyle.advance(&m.condyle.initial_state(), theta(0))?;
+        let j = stride.min(m.grid.len() - 1);
+        let next = m.condyle.advance(&start, theta(j))?;
+        Ok(Self {
+            stride,
+            a: (0, start),
+            b: (j, next),
+        })
+    }
+
+    fn state(&mut self, m: &Model, index: usize, theta: f64) -> anyhow::Result<ContactState> {
+        if index >= self.b.0 && index > self.a.0 {
+            let last = m.grid.len() - 1;
+            let j = (self.b.0 + self.stride).min(last);
+            let next = if j == self.b.0 {
+                self.b.1
+            } else {
+                m.condyle.advance(&self.b.1, m.profile.at(m.grid.time(j)).theta)?
+            };
+            self.a = self.b;
+            self.b = (j, next);
+        }
+        Ok(if index == self.a.0 {
+            self.a.1
+        } else {
+            m.condyle.interpolate(&self.a.1, &self.b.1, theta)
+        })
+    }
+}
+
+/// Samples per scene frame: `recording.scene_dt_s` over the grid's dt (at least 1).
+pub fn scene_stride(m: &Model) -> usize {
+    ((m.params.recording.scene_dt_s / m.grid.dt()).round() as usize).max(1)
+}
+
 /// Steps the model over its time grid.
 pub struct FlexionRun<'m> {
     model: &'m Model,
     next: usize,
     k_prev: [Vector2<f64>; 2],
-    condyle: Option<ContactState>,
+    condyle: Option<CondyleTrack>,
 }
 
 impl<'m> FlexionRun<'m> {
@@ -44,11 +91,16 @@ impl<'m> FlexionRun<'m> {
         for (i, k) in k_prev.iter_mut().enumerate() {
             *k = initial_knee(model, i)?;
         }
+        let condyle = if with_condyle {
+            Some(CondyleTrack::new(model, scene_stride(model))?)
+        } else {
+            None
+        };
         Ok(Self {
             model,
             next: 0,
             k_prev,
-            condyle: with_condyle.then(|| model.condyle.initial_state()),
+            condyle,
         })
     }
 
@@ -89,10 +141,7 @@ impl<'m> FlexionRun<'m> {
             cases[i] = Some(s);
         }
         let condyle = match self.condyle.as_mut() {
-            Some(state) => {
-                *state = m.condyle.advance(state, motion.theta)?;
-                Some(m.condyle.sample(state))
-            }
+            Some(track) => Some(m.condyle.sample(&track.state(m, index, motion.theta)?)),
             None => None,
         };
         self.next += 1;

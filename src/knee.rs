@@ -35,6 +35,9 @@ pub struct KneeState {
     pub v: Vector2<f64>,
     /// a = (r̈ − r θ̇²) e_r + (2ṙθ̇ + r θ̈) e_θ (Eq. 4c) [m/s²].
     pub a: Vector2<f64>,
+    /// The polar unit vectors at θ.
+    pub e_r: Vector2<f64>,
+    pub e_theta: Vector2<f64>,
 }
 
 /// What the dynamics need of a knee: r(θ) with analytic derivatives.
@@ -47,7 +50,8 @@ pub trait KneeModel {
         let RadialProfile { r, dr, ddr } = self.radial(m.theta);
         let r_dot = m.omega * dr;
         let r_ddot = m.alpha * dr + m.omega * m.omega * ddr;
-        let (er, et) = (e_r(m.theta), e_theta(m.theta));
+        let (sin, cos) = m.theta.sin_cos();
+        let (er, et) = (Vector2::new(cos, -sin), Vector2::new(-sin, -cos));
         KneeState {
             r,
             r_dot,
@@ -56,6 +60,8 @@ pub trait KneeModel {
             v: r_dot * er + r * m.omega * et,
             a: (r_ddot - r * m.omega * m.omega) * er
                 + (2.0 * r_dot * m.omega + r * m.alpha) * et,
+            e_r: er,
+            e_theta: et,
         }
     }
 }

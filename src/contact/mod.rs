@@ -213,6 +213,38 @@ impl ContactModel {
         )
     }
 
+    /// d(u_A, u_B, s_A, s_B)/dθ at a state.
+    pub fn rate(&self, s: &ContactState) -> [f64; 4] {
+        let d = self.derivative(s.theta, s.u_femur, s.u_tibia);
+        [d[0], d[1], d[2], d[3]]
+    }
+
+    /// Dense output between two integrated states a, b: the cubic Hermite interpolant in θ
+    /// through both states and their exact rates (error O(Δθ⁴); exact at the nodes).
+    pub fn interpolate(&self, a: &ContactState, b: &ContactState, theta: f64) -> ContactState {
+        let h = b.theta - a.theta;
+        if h.abs() < 1e-15 {
+            return ContactState { theta, ..*a };
+        }
+        let x = (theta - a.theta) / h;
+        let (h00, h10) = ((1.0 + 2.0 * x) * (1.0 - x).powi(2), x * (1.0 - x).powi(2));
+        let (h01, h11) = (x * x * (3.0 - 2.0 * x), x * x * (x - 1.0));
+        let (ya, yb) = (
+            [a.u_femur, a.u_tibia, a.s_femur, a.s_tibia],
+            [b.u_femur, b.u_tibia, b.s_femur, b.s_tibia],
+        );
+        let (da, db) = (self.rate(a), self.rate(b));
+        let y: [f64; 4] =
+            std::array::from_fn(|i| h00 * ya[i] + h10 * h * da[i] + h01 * yb[i] + h11 * h * db[i]);
+        ContactState {
+            theta,
+            u_femur: y[0],
+            u_tibia: y[1],
+            s_femur: y[2],
+            s_tibia: y[3],
+        }
+    }
+
     /// The state at θ = 0.
     pub fn initial_state(&self) -> ContactState {
         ContactState {

@@ -13,7 +13,7 @@ use crate::flexion::{FlexionRun, FlexionSample, FlexionSummary};
 use crate::model::{KneeCase, Model};
 
 /// Samples computed and sent per chunk (bounds memory for long runs).
-pub const CHUNK: usize = 1 << 16;
+pub const CHUNK: usize = 1 << 14;
 
 /// A scalar series: entity path, display name, colour, width, unit and how to read it.
 struct Series {
@@ -291,7 +291,7 @@ pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<FlexionSummary> 
         style_series(rec, &s.path, &s.name, s.colour, s.width)?;
     }
     scene_static(rec, model)?;
-    let stride = ((model.params.recording.scene_dt_s / model.grid.dt()).round() as usize).max(1);
+    let stride = crate::flexion::scene_stride(model);
     let last = model.grid.len() - 1;
     let mut summary = FlexionSummary::default();
     let mut shown: Vec<FlexionSample> = Vec::new();

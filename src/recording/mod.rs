@@ -54,6 +54,9 @@ impl RecordingKind {
 pub struct Timelines {
     pub time: Vec<f64>,
     pub theta_mdeg: Vec<i64>,
+    /// Both time columns over all rows, built once and shared (arrow buffers are reference
+    /// counted) by every series without missing values.
+    full: std::cell::OnceCell<[TimeColumn; 2]>,
 }
 
 impl Timelines {
@@ -69,12 +72,19 @@ impl Timelines {
 
     /// The time columns for the rows kept by `keep`.
     fn columns(&self, keep: &[bool]) -> [TimeColumn; 2] {
-        let pick = |i: &usize| keep[*i];
-        let idx: Vec<usize> = (0..self.time.len()).filter(pick).collect();
-        [
-            TimeColumn::new_duration_secs("time", idx.iter().map(|&i| self.time[i])),
-            TimeColumn::new_sequence("theta_mdeg", idx.iter().map(|&i| self.theta_mdeg[i])),
-        ]
+        let build = |idx: &[usize]| {
+            [
+                TimeColumn::new_duration_secs("time", idx.iter().map(|&i| self.time[i])),
+                TimeColumn::new_sequence("theta_mdeg", idx.iter().map(|&i| self.theta_mdeg[i])),
+            ]
+        };
+        if keep.iter().all(|k| *k) {
+            return self
+                .full
+                .get_or_init(|| build(&(0..self.time.len()).collect::<Vec<_>>()))
+                .clone();
+        }
+        build(&(0..self.time.len()).filter(|i| keep[*i]).collect::<Vec<_>>())
     }
 }
 

@@ -1,0 +1,86 @@
+//! Benchmarks of the pipeline's stages (`cargo bench`); the README's Performance section
+//! reports their figures.
+
+use std::hint::black_box;
+
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
+use kneesim::contact;
+use kneesim::dynamics::inverse_dynamics;
+use kneesim::recording::{RecordingKind, write_recordings};
+use kneesim::{Model, Params};
+use nalgebra::Vector2;
+
+/// One sample of the inverse-dynamics core: trajectory, knee model, dyad, Eq. 6 (one knee).
+fn core(c: &mut Criterion) {
+    let model = Model::new(Params::default()).expect("defaults");
+    let n = model.grid.len();
+    let mut g = c.benchmark_group("core");
+    g.throughput(Throughput::Elements(n as u64));
+    for (i, name) in ["bjk", "pj"].iter().enumerate() {
+        g.bench_function(format!("inverse_dynamics_{name}_{n}_samples"), |b| {
+            b.iter(|| {
+                let mut k = Vector2::zeros();
+                let mut acc = 0.0;
+                for s in 0..n {
+                    let motion = model.profile.at(model.grid.time(s));
+                    let out = inverse_dynamics(&model.calf, &model.knees[i], &model.dyads[i], &motion, k)
+                        .expect("reachable");
+                    k = out.dyad.k;
+                    acc += out.exo.map_or(0.0, |e| e.loads.f_r);
+                }
+                black_box(acc)
+            })
+        });
+    }
+    g.finish();
+}
+
+/// The contact integration per output sample (Model 3 on the contact scenario's grid).
+fn contact_integration(c: &mut Criterion) {
+    let p = Params::default().contact;
+    let grid = contact::theta_grid(&p);
+    let mut g = c.benchmark_group("contact");
+    g.throughput(Throughput::Elements(grid.len() as u64));
+    for m in contact::paper_models(&p) {
+        g.bench_function(format!("{}_{}_samples", m.name, grid.len()), |b| {
+            b.iter(|| black_box(m.solve(&grid).expect("integration")))
+        });
+    }
+    g.finish();
+}
+
+/// Writing the default recording set (what `kneesim record` does, without process start-up).
+fn record_default(c: &mut Criterion) {
+    let model = Model::new(Params::default()).expect("defaults");
+    let mut g = c.benchmark_group("record");
+    g.sample_size(10);
+    g.bench_function("default_set", |b| {
+        b.iter_batched(
+            || tempfile::tempdir().expect("temp dir"),
+            |dir| write_recordings(&model, dir.path(), &RecordingKind::ALL, false).expect("written"),
+            BatchSize::PerIteration,
+        )
+    });
+    g.finish();
+}
+
+/// flexion.rrd at dt = 1 µs: 2 000 001 samples per case, streamed in chunks.
+fn record_1us(c: &mut Criterion) {
+    let mut p = Params::default();
+    p.trajectory.dt_s = 1e-6;
+    let model = Model::new(p).expect("valid");
+    let mut g = c.benchmark_group("record");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(model.grid.len() as u64));
+    g.bench_function("flexion_dt_1us", |b| {
+        b.iter_batched(
+            || tempfile::tempdir().expect("temp dir"),
+            |dir| write_recordings(&model, dir.path(), &[RecordingKind::Flexion], false).expect("written"),
+            BatchSize::PerIteration,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, core, contact_integration, record_default, record_1us);
+criterion_main!(benches);
