@@ -23,8 +23,9 @@ fn core(c: &mut Criterion) {
                 let mut acc = 0.0;
                 for s in 0..n {
                     let motion = model.profile.at(model.grid.time(s));
-                    let out = inverse_dynamics(&model.calf, &model.knees[i], &model.dyads[i], &motion, k)
-                        .expect("reachable");
+                    let out =
+                        inverse_dynamics(&model.calf, &model.knees[i], &model.dyads[i], &motion, k)
+                            .expect("reachable");
                     k = out.dyad.k;
                     acc += out.exo.map_or(0.0, |e| e.loads.f_r);
                 }
@@ -57,7 +58,9 @@ fn record_default(c: &mut Criterion) {
     g.bench_function("default_set", |b| {
         b.iter_batched(
             || tempfile::tempdir().expect("temp dir"),
-            |dir| write_recordings(&model, dir.path(), &RecordingKind::ALL, false).expect("written"),
+            |dir| {
+                write_recordings(&model, dir.path(), &RecordingKind::ALL, false).expect("written")
+            },
             BatchSize::PerIteration,
         )
     });
@@ -75,12 +78,21 @@ fn record_1us(c: &mut Criterion) {
     g.bench_function("flexion_dt_1us", |b| {
         b.iter_batched(
             || tempfile::tempdir().expect("temp dir"),
-            |dir| write_recordings(&model, dir.path(), &[RecordingKind::Flexion], false).expect("written"),
+            |dir| {
+                write_recordings(&model, dir.path(), &[RecordingKind::Flexion], false)
+                    .expect("written")
+            },
             BatchSize::PerIteration,
         )
     });
     g.finish();
 }
 
-criterion_group!(benches, core, contact_integration, record_default, record_1us);
+criterion_group!(
+    benches,
+    core,
+    contact_integration,
+    record_default,
+    record_1us
+);
 criterion_main!(benches);

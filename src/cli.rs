@@ -15,11 +15,13 @@ use crate::sweep;
 /// written to Rerun recordings.
 #[derive(Debug, Parser)]
 #[command(name = "kneesim", version, about, long_about = None, propagate_version = true)]
-#[command(after_help = "Exit codes: 0 success, 1 failure while running, 2 invalid input.\n\
+#[command(
+    after_help = "Exit codes: 0 success, 1 failure while running, 2 invalid input.\n\
 Examples:\n  kneesim record                      write recordings/{contact,flexion,eta_sweep}.rrd\n  \
 kneesim summary --eta 1.0           the paper's numbers for η = 1 kg/m\n  \
 kneesim params > my.toml            the defaults, every key documented\n  \
-kneesim sweep --vary eta=0:2:0.1 --vary dt=0.001,0.0005")]
+kneesim sweep --vary eta=0:2:0.1 --vary dt=0.001,0.0005"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -144,10 +146,13 @@ impl ParamArgs {
             p.set("trajectory.dt_s", &format!("{dt:?}"))?;
         }
         if let Some(r) = self.r_source {
-            p.set("knee.r_source", match r {
-                RSourceArg::Eq8 => "\"eq8\"",
-                RSourceArg::Model3 => "\"model3\"",
-            })?;
+            p.set(
+                "knee.r_source",
+                match r {
+                    RSourceArg::Eq8 => "\"eq8\"",
+                    RSourceArg::Model3 => "\"model3\"",
+                },
+            )?;
         }
         Ok(p)
     }
@@ -161,7 +166,10 @@ fn kinds(only: &[RecordingKind]) -> Vec<RecordingKind> {
     if only.is_empty() {
         RecordingKind::ALL.to_vec()
     } else {
-        RecordingKind::ALL.into_iter().filter(|k| only.contains(k)).collect()
+        RecordingKind::ALL
+            .into_iter()
+            .filter(|k| only.contains(k))
+            .collect()
     }
 }
 
@@ -195,9 +203,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 }
 
 fn record(a: &RecordArgs) -> anyhow::Result<()> {
-    let model = a.params.model()?;
+    let params = a.params.resolve()?;
+    params.validate()?;
     let kinds = kinds(&a.only);
-    recording::check_size(&model, &kinds)?;
+    recording::check_size(&params, &kinds)?;
+    let model = Model::new(params)?;
     recording::check_output_dir(&a.out_dir)?;
     if let Some(dir) = &a.export_csv {
         recording::check_output_dir(dir)?;
@@ -207,7 +217,10 @@ fn record(a: &RecordArgs) -> anyhow::Result<()> {
     for (path, captured) in written {
         eprintln!("wrote {}", path.display());
         if let Some(dir) = &a.export_csv {
-            let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
             let csv = dir.join(format!("{name}.csv"));
             write_file_atomically(&csv, recording::captured_csv(&captured).as_bytes())?;
             eprintln!("wrote {}", csv.display());
@@ -220,7 +233,10 @@ fn record(a: &RecordArgs) -> anyhow::Result<()> {
 fn write_file_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     use std::io::Write as _;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = tempfile::Builder::new().prefix(".kneesim").suffix(".partial").tempfile_in(dir)?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".kneesim")
+        .suffix(".partial")
+        .tempfile_in(dir)?;
     tmp.write_all(bytes)?;
     recording::set_shareable(tmp.path())?;
     tmp.persist(path)?;
@@ -230,7 +246,11 @@ fn write_file_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 fn run_sweep(a: &SweepArgs) -> anyhow::Result<()> {
     let base = a.params.resolve()?;
     base.validate()?;
-    let axes = a.vary.iter().map(|v| sweep::parse_vary(v)).collect::<Result<Vec<_>, _>>()?;
+    let axes = a
+        .vary
+        .iter()
+        .map(|v| sweep::parse_vary(v))
+        .collect::<Result<Vec<_>, _>>()?;
     let points = sweep::grid(&axes);
     let (i, n) = match &a.shard {
         Some(s) => sweep::parse_shard(s)?,
@@ -249,13 +269,19 @@ fn run_sweep(a: &SweepArgs) -> anyhow::Result<()> {
         indicatif::ProgressBar::hidden()
     } else {
         indicatif::ProgressBar::new(part.len() as u64).with_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, {eta} left")
-                .expect("valid template"),
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} runs, {elapsed} elapsed, {eta} left",
+            )
+            .expect("valid template"),
         )
     };
     let results = sweep::run_all(&models, &part, keep_curves, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    let suffix = if n > 1 { format!(".shard-{i}-of-{n}") } else { String::new() };
+    let suffix = if n > 1 {
+        format!(".shard-{i}-of-{n}")
+    } else {
+        String::new()
+    };
     let keys: Vec<&str> = axes.iter().map(|x| x.key).collect();
     let header = format!(
         "# kneesim {} sweep over {} ({} runs in all; this file: shard {i} of {n})\n{}",
@@ -267,7 +293,13 @@ fn run_sweep(a: &SweepArgs) -> anyhow::Result<()> {
     let id = recording::sweep_recording_id(&base, &a.vary)?;
     let name = format!("{}{suffix}.rrd", a.name);
     let (path, ()) = recording::write_atomically(&a.out_dir, &name, id, |rec| {
-        recording::sweep::write(&recording::Out::new(rec, false), &results, &keys, &header, i == 1)
+        recording::sweep::write(
+            &recording::Out::new(rec, false),
+            &results,
+            &keys,
+            &header,
+            i == 1,
+        )
     })?;
     eprintln!("wrote {}", path.display());
     let mut csv = String::new();

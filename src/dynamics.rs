@@ -46,8 +46,7 @@ impl Calf {
         CalfLoads {
             f_r: self.mass * (k.r_ddot - k.r * m.omega * m.omega) - mg * s - f_er,
             f_theta: self.mass * (2.0 * k.r_dot * m.omega + k.r * m.alpha) - mg * c - f_et,
-            tau_a: self.inertia_about_ci(k.r) * m.alpha
-                + 2.0 * self.mass * k.r * k.r_dot * m.omega
+            tau_a: self.inertia_about_ci(k.r) * m.alpha + 2.0 * self.mass * k.r * k.r_dot * m.omega
                 - k.r * mg * c
                 - k.r * f_et,
         }

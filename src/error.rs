@@ -41,7 +41,7 @@ pub enum InputError {
     #[error(
         "the exoskeleton cannot reach the calf at {posture}: |AO| = {ao_m:.6} m but the links \
          (L1 = {l1_m:.6} m, L2 = {l2_m:.6} m) reach only {min_m:.6} to {max_m:.6} m; change \
-         exo.thigh_pin_distance_m, exo.theta_align_deg or the knee's r(θ)"
+         exo.upper_link_length_m, exo.theta_align_deg or the knee's r(θ)"
     )]
     Unreachable {
         posture: String,
@@ -53,9 +53,9 @@ pub enum InputError {
     },
 
     #[error(
-        "trajectory.dt_s = {dt} s gives {samples} samples; the recordings would need about \
-         {need_mib:.0} MiB, more than recording.max_output_mib = {limit_mib:.0} MiB: use dt_s >= \
-         {min_dt:.3e} s or raise the limit"
+        "trajectory.dt_s = {dt:?} s gives {samples} samples; the recordings would need about \
+         {need_mib:.1} MiB, more than recording.max_output_mib = {limit_mib} MiB: use dt_s >= \
+         {min_dt:.4e} s or raise the limit"
     )]
     TooLarge {
         dt: f64,

@@ -121,7 +121,11 @@ pub enum Singular {
 
 impl Dyad {
     /// Position stage: K from |AK| = L₁, |KO| = L₂, the intersection nearest `near`.
-    pub fn assemble(&self, o: Vector2<f64>, near: Vector2<f64>) -> Result<DyadPosition, Unreachable> {
+    pub fn assemble(
+        &self,
+        o: Vector2<f64>,
+        near: Vector2<f64>,
+    ) -> Result<DyadPosition, Unreachable> {
         let (l1, l2) = (self.l1, self.l2);
         let d = o - self.a;
         let dist = d.norm();
@@ -252,7 +256,7 @@ impl Dyad {
             .try_inverse()
             .ok_or(Singular::IllConditioned(None))?;
         let cond = one_norm(&mat) * one_norm(&inv);
-        if !(cond <= self.singular_condition) {
+        if cond.is_nan() || cond > self.singular_condition {
             return Err(Singular::IllConditioned(cond.is_finite().then_some(cond)));
         }
         let x = inv * rhs;
@@ -276,9 +280,8 @@ impl Dyad {
         f: &PinForces,
     ) -> [f64; 2] {
         let upper_force = self.upper.mass * m.a_c1 - f.f_a - f.f_k - self.upper.mass * self.gravity;
-        let upper_moment = self.upper.inertia * m.dw1
-            - cross(self.a - m.c1, f.f_a)
-            - cross(p.k - m.c1, f.f_k);
+        let upper_moment =
+            self.upper.inertia * m.dw1 - cross(self.a - m.c1, f.f_a) - cross(p.k - m.c1, f.f_k);
         let lower_force = self.lower.mass * m.a_c2 + f.f_k - f.f_o - self.lower.mass * self.gravity;
         let lower_moment =
             self.lower.inertia * m.dw2 + cross(p.k - m.c2, f.f_k) - cross(o - m.c2, f.f_o);

@@ -58,7 +58,8 @@ impl CondyleTrack {
             let next = if j == self.b.0 {
                 self.b.1
             } else {
-                m.condyle.advance(&self.b.1, m.profile.at(m.grid.time(j)).theta)?
+                m.condyle
+                    .advance(&self.b.1, m.profile.at(m.grid.time(j)).theta)?
             };
             self.a = self.b;
             self.b = (j, next);
@@ -130,7 +131,7 @@ impl<'m> FlexionRun<'m> {
         let index = self.next;
         let motion = m.profile.at(m.grid.time(index));
         let mut cases = [None, None];
-        for i in 0..2 {
+        for (i, case) in cases.iter_mut().enumerate() {
             let near = match m.dyads[i].assembly {
                 Assembly::Continuity => self.k_prev[i],
                 Assembly::NearestCi => Vector2::zeros(),
@@ -138,7 +139,7 @@ impl<'m> FlexionRun<'m> {
             let s = inverse_dynamics(&m.calf, &m.knees[i], &m.dyads[i], &motion, near)
                 .map_err(|u| unreachable_error(m, i, &motion, u))?;
             self.k_prev[i] = s.dyad.k;
-            cases[i] = Some(s);
+            *case = Some(s);
         }
         let condyle = match self.condyle.as_mut() {
             Some(track) => Some(m.condyle.sample(&track.state(m, index, motion.theta)?)),
@@ -266,7 +267,8 @@ impl FlexionSummary {
                 match &c.exo {
                     Ok(e) => {
                         sum.peak_abs_f_r_exo = sum.peak_abs_f_r_exo.max(e.loads.f_r.abs());
-                        sum.peak_abs_f_theta_exo = sum.peak_abs_f_theta_exo.max(e.loads.f_theta.abs());
+                        sum.peak_abs_f_theta_exo =
+                            sum.peak_abs_f_theta_exo.max(e.loads.f_theta.abs());
                         sum.peak_abs_tau_a_exo = sum.peak_abs_tau_a_exo.max(e.loads.tau_a.abs());
                         sum.max_condition = sum.max_condition.max(e.condition);
                         sum.max_residual = sum.max_residual.max(e.residual[0].max(e.residual[1]));

@@ -58,8 +58,7 @@ pub trait KneeModel {
             r_ddot,
             o: r * er,
             v: r_dot * er + r * m.omega * et,
-            a: (r_ddot - r * m.omega * m.omega) * er
-                + (2.0 * r_dot * m.omega + r * m.alpha) * et,
+            a: (r_ddot - r * m.omega * m.omega) * er + (2.0 * r_dot * m.omega + r * m.alpha) * et,
             e_r: er,
             e_theta: et,
         }
@@ -180,7 +179,11 @@ impl Chebyshev {
     /// (f, f′, f″) at t.
     pub fn eval2(&self, t: f64) -> (f64, f64, f64) {
         let x = self.x(t);
-        (clenshaw(&self.coeffs, x), clenshaw(&self.d1, x), clenshaw(&self.d2, x))
+        (
+            clenshaw(&self.coeffs, x),
+            clenshaw(&self.d1, x),
+            clenshaw(&self.d2, x),
+        )
     }
 
     /// The interpolation interval.
@@ -291,9 +294,9 @@ mod tests {
     #[test]
     fn eq8_matches_the_printed_polynomial() {
         let k = BioJointKnee::eq8(&EQ8);
-        for th in [-0.1, 0.0, 0.5, 1.0, 2.0] {
-            let mm = 1.078 * th.powi(4) - 11.184 * th.powi(3) + 26.542 * th * th - 0.825 * th
-                + 263.59;
+        for th in [-0.1f64, 0.0, 0.5, 1.0, 2.0] {
+            let mm =
+                1.078 * th.powi(4) - 11.184 * th.powi(3) + 26.542 * th * th - 0.825 * th + 263.59;
             assert!((k.radial(th).r * 1e3 - mm).abs() < 1e-9);
         }
     }
@@ -317,7 +320,8 @@ mod tests {
             let (f, d1, d2) = c.eval2(t);
             assert!((f - ((1.3 * t).sin() + t * t)).abs() < 1e-13);
             assert!((d1 - (1.3 * (1.3 * t).cos() + 2.0 * t)).abs() < 1e-11);
-            assert!((d2 - (-1.69 * (1.3 * t).sin() + 2.0)).abs() < 1e-9);
+            // Differentiation amplifies rounding by about n⁴ at the ends of the interval.
+            assert!((d2 - (-1.69 * (1.3 * t).sin() + 2.0)).abs() < 1e-7);
         }
     }
 

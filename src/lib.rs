@@ -21,9 +21,9 @@ pub mod trajectory;
 pub use error::InputError;
 pub use model::{KneeCase, Model};
 pub use params::Params;
-pub mod summary;
 pub mod readback;
 pub mod recording;
+pub mod summary;
 pub mod sweep;
 
 pub use readback::{RecordingFile, SeriesRow, nearest_theta, nearest_time, read_series, round_sig};

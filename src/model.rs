@@ -37,6 +37,9 @@ impl KneeCase {
     }
 }
 
+/// The most samples a run may have.
+pub const MAX_SAMPLES: usize = 100_000_000;
+
 /// Number of Chebyshev nodes for the derived r(θ).
 const DERIVED_R_NODES: usize = 48;
 
@@ -56,10 +59,19 @@ pub struct Model {
     pub condyle: ContactModel,
 }
 
+/// A number as users write it: `20`, `0.5`, and `1e-20` rather than forty zeros.
+pub fn fmt_num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && (v.abs() < 1e-4 || v.abs() >= 1e15) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn range_err(field: &str, value: f64, allowed: impl Into<String>) -> InputError {
     InputError::OutOfRange {
         field: field.to_owned(),
-        value: format!("{value}"),
+        value: fmt_num(value),
         allowed: allowed.into(),
     }
 }
@@ -87,10 +99,10 @@ fn check_finite(table: &toml::Table, prefix: &str) -> Result<(), InputError> {
             }
             toml::Value::Array(a) => {
                 for (i, x) in a.iter().enumerate() {
-                    if let toml::Value::Float(f) = x {
-                        if !f.is_finite() {
-                            return Err(range_err(&format!("{path}[{i}]"), *f, "finite numbers"));
-                        }
+                    if let toml::Value::Float(f) = x
+                        && !f.is_finite()
+                    {
+                        return Err(range_err(&format!("{path}[{i}]"), *f, "finite numbers"));
                     }
                 }
             }
@@ -122,7 +134,12 @@ impl Params {
             ),
         )?;
         require(t.t_acc_s > 0.0, "trajectory.t_acc_s", t.t_acc_s, "> 0")?;
-        require(t.t_cruise_s >= 0.0, "trajectory.t_cruise_s", t.t_cruise_s, ">= 0")?;
+        require(
+            t.t_cruise_s >= 0.0,
+            "trajectory.t_cruise_s",
+            t.t_cruise_s,
+            ">= 0",
+        )?;
         require(t.t_dec_s > 0.0, "trajectory.t_dec_s", t.t_dec_s, "> 0")?;
         let duration = t.t_acc_s + t.t_cruise_s + t.t_dec_s;
         require(
@@ -131,20 +148,68 @@ impl Params {
             t.dt_s,
             &format!("> 0 and at most the duration {duration} s"),
         )?;
+        let samples = TimeGrid::new(duration, t.dt_s).len();
+        require(
+            samples <= MAX_SAMPLES,
+            "trajectory.dt_s",
+            t.dt_s,
+            &format!(
+                ">= {:.4e} s: it gives {samples} samples, more than the {MAX_SAMPLES} a run may have \
+                 (about 0.5 µs of work and 600 bytes of recording per sample; that many would \
+                 need about {:.0} MiB)",
+                duration / (MAX_SAMPLES - 1) as f64 * (1.0 + 1e-9),
+                samples as f64 * 600.0 / (1u64 << 20) as f64
+            ),
+        )?;
         let l = &self.leg;
-        require(l.lower_leg_mass_kg > 0.0, "leg.lower_leg_mass_kg", l.lower_leg_mass_kg, "> 0")?;
-        require(l.foot_mass_kg >= 0.0, "leg.foot_mass_kg", l.foot_mass_kg, ">= 0")?;
+        require(
+            l.lower_leg_mass_kg > 0.0,
+            "leg.lower_leg_mass_kg",
+            l.lower_leg_mass_kg,
+            "> 0",
+        )?;
+        require(
+            l.foot_mass_kg >= 0.0,
+            "leg.foot_mass_kg",
+            l.foot_mass_kg,
+            ">= 0",
+        )?;
         require(l.j_o_kg_m2 >= 0.0, "leg.j_o_kg_m2", l.j_o_kg_m2, ">= 0")?;
-        require(l.gravity_m_s2 >= 0.0, "leg.gravity_m_s2", l.gravity_m_s2, ">= 0")?;
+        require(
+            l.gravity_m_s2 >= 0.0,
+            "leg.gravity_m_s2",
+            l.gravity_m_s2,
+            ">= 0",
+        )?;
         check_coeffs("knee.eq8_mm", &self.knee.eq8_mm)?;
         if let Some(r) = self.knee.r_pj_mm {
             require(r > 0.0, "knee.r_pj_mm", r, "> 0")?;
         }
         let e = &self.exo;
-        require(e.eta_kg_per_m >= 0.0, "exo.eta_kg_per_m", e.eta_kg_per_m, ">= 0")?;
-        require(e.upper_link_length_m > 0.0, "exo.upper_link_length_m", e.upper_link_length_m, "> 0")?;
-        require(e.lower_link_length_m > 0.0, "exo.lower_link_length_m", e.lower_link_length_m, "> 0")?;
-        require(e.singular_condition > 1.0, "exo.singular_condition", e.singular_condition, "> 1")?;
+        require(
+            e.eta_kg_per_m >= 0.0,
+            "exo.eta_kg_per_m",
+            e.eta_kg_per_m,
+            ">= 0",
+        )?;
+        require(
+            e.upper_link_length_m > 0.0,
+            "exo.upper_link_length_m",
+            e.upper_link_length_m,
+            "> 0",
+        )?;
+        require(
+            e.lower_link_length_m > 0.0,
+            "exo.lower_link_length_m",
+            e.lower_link_length_m,
+            "> 0",
+        )?;
+        require(
+            e.singular_condition > 1.0,
+            "exo.singular_condition",
+            e.singular_condition,
+            "> 1",
+        )?;
         if let Some(a) = e.theta_align_deg {
             require(
                 a >= t.theta_start_deg && a <= t.theta_end_deg,
@@ -157,7 +222,12 @@ impl Params {
             )?;
         }
         let c = &self.contact;
-        require(c.omega_rad_s > 0.0, "contact.omega_rad_s", c.omega_rad_s, "> 0")?;
+        require(
+            c.omega_rad_s > 0.0,
+            "contact.omega_rad_s",
+            c.omega_rad_s,
+            "> 0",
+        )?;
         require(
             (-90.0..=0.0).contains(&c.theta_min_deg),
             "contact.theta_min_deg",
@@ -176,22 +246,57 @@ impl Params {
             c.step_deg,
             "> 0, at most 15",
         )?;
-        require(c.snapshot_every_deg > 0.0, "contact.snapshot_every_deg", c.snapshot_every_deg, "> 0")?;
+        require(
+            c.snapshot_every_deg > 0.0,
+            "contact.snapshot_every_deg",
+            c.snapshot_every_deg,
+            "> 0",
+        )?;
         require(c.r0_mm > 0.0, "contact.r0_mm", c.r0_mm, "> 0")?;
         let m1 = &c.model1;
-        require(m1.extension_radius_mm > 0.0, "contact.model1.extension_radius_mm", m1.extension_radius_mm, "> 0")?;
-        require(m1.flexion_radius_mm > 0.0, "contact.model1.flexion_radius_mm", m1.flexion_radius_mm, "> 0")?;
+        require(
+            m1.extension_radius_mm > 0.0,
+            "contact.model1.extension_radius_mm",
+            m1.extension_radius_mm,
+            "> 0",
+        )?;
+        require(
+            m1.flexion_radius_mm > 0.0,
+            "contact.model1.flexion_radius_mm",
+            m1.flexion_radius_mm,
+            "> 0",
+        )?;
         require(
             m1.switch_deg >= c.theta_min_deg && m1.switch_deg <= c.theta_max_deg,
             "contact.model1.switch_deg",
             m1.switch_deg,
             &format!("{} to {}", c.theta_min_deg, c.theta_max_deg),
         )?;
-        require(m1.roll_slide_ratio > 0.0, "contact.model1.roll_slide_ratio", m1.roll_slide_ratio, "> 0")?;
-        check_ellipse("contact.model2.major_mm", c.model2.major_mm, "contact.model2.minor_mm", c.model2.minor_mm)?;
+        require(
+            m1.roll_slide_ratio > 0.0,
+            "contact.model1.roll_slide_ratio",
+            m1.roll_slide_ratio,
+            "> 0",
+        )?;
+        check_ellipse(
+            "contact.model2.major_mm",
+            c.model2.major_mm,
+            "contact.model2.minor_mm",
+            c.model2.minor_mm,
+        )?;
         let m3 = &c.model3;
-        check_ellipse("contact.model3.femur_major_mm", m3.femur_major_mm, "contact.model3.femur_minor_mm", m3.femur_minor_mm)?;
-        check_ellipse("contact.model3.tibia_major_mm", m3.tibia_major_mm, "contact.model3.tibia_minor_mm", m3.tibia_minor_mm)?;
+        check_ellipse(
+            "contact.model3.femur_major_mm",
+            m3.femur_major_mm,
+            "contact.model3.femur_minor_mm",
+            m3.femur_minor_mm,
+        )?;
+        check_ellipse(
+            "contact.model3.tibia_major_mm",
+            m3.tibia_major_mm,
+            "contact.model3.tibia_minor_mm",
+            m3.tibia_minor_mm,
+        )?;
         check_coeffs("contact.model3.eq7_roll", &m3.eq7_roll)?;
         check_coeffs("contact.model3.eq7_slide", &m3.eq7_slide)?;
         let roll_d = Polynomial::new(m3.eq7_roll.clone()).derivative();
@@ -200,9 +305,7 @@ impl Params {
         let signs: Vec<f64> = (0..=2000)
             .map(|i| roll_d.value(lo + (hi - lo) * i as f64 / 2000.0))
             .collect();
-        if signs.iter().any(|v| *v == 0.0)
-            || signs.windows(2).any(|w| w[0].signum() != w[1].signum())
-        {
+        if signs.contains(&0.0) || signs.windows(2).any(|w| w[0].signum() != w[1].signum()) {
             return Err(InputError::OutOfRange {
                 field: "contact.model3.eq7_roll".into(),
                 value: format!("{:?}", m3.eq7_roll),
@@ -214,7 +317,12 @@ impl Params {
             });
         }
         let s = &self.eta_sweep;
-        require(s.eta_min_kg_per_m >= 0.0, "eta_sweep.eta_min_kg_per_m", s.eta_min_kg_per_m, ">= 0")?;
+        require(
+            s.eta_min_kg_per_m >= 0.0,
+            "eta_sweep.eta_min_kg_per_m",
+            s.eta_min_kg_per_m,
+            ">= 0",
+        )?;
         require(
             s.eta_max_kg_per_m >= s.eta_min_kg_per_m,
             "eta_sweep.eta_max_kg_per_m",
@@ -223,14 +331,26 @@ impl Params {
         )?;
         require(
             s.eta_step_kg_per_m > 0.0
-                && (s.eta_max_kg_per_m - s.eta_min_kg_per_m) / s.eta_step_kg_per_m <= 1000.0,
+                && ((s.eta_max_kg_per_m - s.eta_min_kg_per_m) / s.eta_step_kg_per_m + 1e-9).floor()
+                    + 1.0
+                    <= 1000.0,
             "eta_sweep.eta_step_kg_per_m",
             s.eta_step_kg_per_m,
             "> 0, at most 1000 runs",
         )?;
         let r = &self.recording;
-        require(r.scene_dt_s > 0.0, "recording.scene_dt_s", r.scene_dt_s, "> 0")?;
-        require(r.max_output_mib > 0.0, "recording.max_output_mib", r.max_output_mib, "> 0")?;
+        require(
+            r.scene_dt_s > 0.0,
+            "recording.scene_dt_s",
+            r.scene_dt_s,
+            "> 0",
+        )?;
+        require(
+            r.max_output_mib > 0.0,
+            "recording.max_output_mib",
+            r.max_output_mib,
+            "> 0",
+        )?;
         Ok(())
     }
 }
@@ -257,15 +377,64 @@ fn check_ellipse(major_f: &str, major: f64, minor_f: &str, minor: f64) -> Result
     )
 }
 
+/// Model 3's contact kinematics must reach the trajectory's and the contact scenario's end
+/// angles: beyond some angle the sliding law stops the contact (κ_A + λκ_B → 0).
+fn check_condyle(condyle: &ContactModel, p: &Params) -> Result<(), InputError> {
+    let s0 = condyle.initial_state();
+    let (lambda, _) = condyle.law.lambda(0.0);
+    let k0 = condyle.femur.curvature(s0.u_femur) + lambda * condyle.tibia.curvature(s0.u_tibia);
+    if k0.is_nan() || k0 <= 0.0 {
+        return Err(InputError::OutOfRange {
+            field: "contact.model3.eq7_slide".into(),
+            value: format!("{:?}", p.contact.model3.eq7_slide),
+            allowed: format!(
+                "coefficients whose sliding law λ = 1 + s′_slide/s′_roll lets the contact move at \
+                 θ = 0 (here λ(0) = {lambda:.3} gives κ_A + λκ_B = {k0:.3e} ≤ 0)"
+            ),
+        });
+    }
+    let ends = [
+        ("trajectory.theta_start_deg", p.trajectory.theta_start_deg),
+        ("trajectory.theta_end_deg", p.trajectory.theta_end_deg),
+        ("contact.theta_min_deg", p.contact.theta_min_deg),
+        ("contact.theta_max_deg", p.contact.theta_max_deg),
+    ];
+    for (field, deg) in ends {
+        condyle
+            .solve(&[deg.to_radians()])
+            .map_err(|e| InputError::OutOfRange {
+                field: field.to_owned(),
+                value: fmt_num(deg),
+                allowed: format!(
+                    "an angle Model 3's contact kinematics reach from 0° with contact.model3's \
+                 geometry and Eq. 7 sliding law ({e})"
+                ),
+            })?;
+    }
+    Ok(())
+}
+
 /// Fits Model 3's |Ci − O| on [lo, hi] as a Chebyshev series [m].
-pub fn derived_r(condyle: &ContactModel, lo: f64, hi: f64) -> Result<RFunction, contact::ContactError> {
+pub fn derived_r(
+    condyle: &ContactModel,
+    lo: f64,
+    hi: f64,
+) -> Result<RFunction, contact::ContactError> {
     let nodes = Chebyshev::nodes(lo, hi, DERIVED_R_NODES);
     let states = condyle.solve(&nodes)?;
     let values: Vec<f64> = states
         .iter()
-        .map(|s| condyle.derived_radial(s).expect("Model 3 has a calf centre").r * 1e-3)
+        .map(|s| {
+            condyle
+                .derived_radial(s)
+                .expect("Model 3 has a calf centre")
+                .r
+                * 1e-3
+        })
         .collect();
-    Ok(RFunction::Chebyshev(Chebyshev::from_node_values(lo, hi, &values)))
+    Ok(RFunction::Chebyshev(Chebyshev::from_node_values(
+        lo, hi, &values,
+    )))
 }
 
 impl Model {
@@ -292,6 +461,7 @@ impl Model {
             gravity: params.leg.gravity_m_s2,
         };
         let condyle = contact::model3(&params.contact);
+        check_condyle(&condyle, &params)?;
         let bjk = match params.knee.r_source {
             RSource::Eq8 => BioJointKnee::eq8(&params.knee.eq8_mm),
             RSource::Model3 => BioJointKnee {
@@ -356,14 +526,18 @@ impl Model {
             for i in 0..self.grid.len() {
                 let m = self.profile.at(self.grid.time(i));
                 let r = knee.radial(m.theta).r;
-                if !(r > 0.0) {
+                if r.is_nan() || r <= 0.0 {
                     return Err(range_err(
                         match case {
                             KneeCase::Bjk => "knee.eq8_mm",
                             KneeCase::Pj => "knee.r_pj_mm",
                         },
                         r * 1e3,
-                        format!("r(θ) > 0 on the trajectory (r = {:.3} mm at θ = {:.3}°)", r * 1e3, m.theta.to_degrees()),
+                        format!(
+                            "r(θ) > 0 on the trajectory (r = {:.3} mm at θ = {:.3}°)",
+                            r * 1e3,
+                            m.theta.to_degrees()
+                        ),
                     ));
                 }
                 let o = r * crate::knee::e_r(m.theta);

@@ -9,7 +9,7 @@ use crate::error::InputError;
 pub use crate::exoskeleton::Assembly;
 
 /// All parameters of one run. `kneesim params` prints the defaults as commented TOML.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Params {
     pub trajectory: TrajectoryParams,
@@ -265,20 +265,6 @@ impl Default for RecordingParams {
     }
 }
 
-impl Default for Params {
-    fn default() -> Self {
-        Self {
-            trajectory: TrajectoryParams::default(),
-            leg: LegParams::default(),
-            knee: KneeParams::default(),
-            exo: ExoParams::default(),
-            contact: ContactParams::default(),
-            eta_sweep: EtaSweepParams::default(),
-            recording: RecordingParams::default(),
-        }
-    }
-}
-
 /// One documented key: dotted path, what it is, its allowed range (shown in errors and TOML).
 pub struct FieldDoc {
     pub path: &'static str,
@@ -288,57 +274,231 @@ pub struct FieldDoc {
 
 /// Documentation of every key, in file order. Tests check it covers the struct exactly.
 pub const FIELDS: &[FieldDoc] = &[
-    FieldDoc { path: "trajectory.theta_start_deg", doc: "flexion angle at rest at t = 0 (θ < 0 is hyperextension)", range: "-90 to 180, below theta_end_deg" },
-    FieldDoc { path: "trajectory.theta_end_deg", doc: "flexion angle at rest at the end", range: "above theta_start_deg, at most 180" },
-    FieldDoc { path: "trajectory.t_acc_s", doc: "constant-acceleration phase [s]", range: "> 0" },
-    FieldDoc { path: "trajectory.t_cruise_s", doc: "constant-velocity phase [s]", range: ">= 0" },
-    FieldDoc { path: "trajectory.t_dec_s", doc: "constant-deceleration phase [s]", range: "> 0" },
-    FieldDoc { path: "trajectory.dt_s", doc: "sample spacing of the uniform time grid, both ends included [s]", range: "> 0, at most the duration" },
-    FieldDoc { path: "leg.lower_leg_mass_kg", doc: "lower-leg mass, lumped at O (Table 2)", range: "> 0" },
-    FieldDoc { path: "leg.foot_mass_kg", doc: "foot mass, lumped at O (Table 2)", range: ">= 0" },
-    FieldDoc { path: "leg.j_o_kg_m2", doc: "calf moment of inertia about O; J = J_O + m r² (0: the paper's point mass)", range: ">= 0" },
-    FieldDoc { path: "leg.gravity_m_s2", doc: "gravitational acceleration, along -y", range: ">= 0" },
-    FieldDoc { path: "knee.r_source", doc: "BJK's r(θ): \"eq8\" (the paper's fit) or \"model3\" (|Ci − O| from the contact kinematics)", range: "\"eq8\" or \"model3\"" },
-    FieldDoc { path: "knee.eq8_mm", doc: "Eq. 8 coefficients c0..c4, r = Σ cᵢ θⁱ with r in mm and θ in rad", range: "1 to 8 finite numbers, r > 0 on the trajectory" },
-    FieldDoc { path: "knee.r_pj_mm", doc: "PJ's constant r [mm]; absent: r(theta_align)", range: "> 0" },
-    FieldDoc { path: "exo.eta_kg_per_m", doc: "mass-to-length ratio η of both links (0: massless exoskeleton)", range: ">= 0" },
-    FieldDoc { path: "exo.upper_link_length_m", doc: "L₁: upper link, a uniform bar from the thigh pin A (this far proximal to Ci on the femur axis) to K [m]", range: "> 0" },
-    FieldDoc { path: "exo.lower_link_length_m", doc: "lower link, a uniform bar from K through O [m]", range: "> 0" },
-    FieldDoc { path: "exo.theta_align_deg", doc: "posture in which the exoskeleton is strapped on with K at Ci; absent: theta_start_deg", range: "within the trajectory's range" },
-    FieldDoc { path: "exo.assembly", doc: "loop-closure branch of K: \"continuity\" (nearest K at the previous sample, from K = Ci at the fitting) or \"nearest_ci\" (nearest Ci at every sample)", range: "\"continuity\" or \"nearest_ci\"" },
-    FieldDoc { path: "exo.singular_condition", doc: "condition number above which a Newton–Euler system counts as singular", range: "> 1" },
-    FieldDoc { path: "contact.omega_rad_s", doc: "constant flexion speed of the contact scenario (Table 1)", range: "> 0" },
-    FieldDoc { path: "contact.theta_min_deg", doc: "first flexion angle of the contact scenario", range: "-90 to 0" },
-    FieldDoc { path: "contact.theta_max_deg", doc: "last flexion angle of the contact scenario", range: "0 to 180" },
-    FieldDoc { path: "contact.step_deg", doc: "output spacing of the contact scenario", range: "> 0, at most 15" },
-    FieldDoc { path: "contact.snapshot_every_deg", doc: "femoral outline snapshots every this many degrees (Fig. 4a)", range: "> 0" },
-    FieldDoc { path: "contact.initial_contact_x_mm", doc: "contact position at θ = 0, from the IPTC", range: "any finite value" },
-    FieldDoc { path: "contact.r0_mm", doc: "O lies this far below the tibial ellipse's centre on the tibial axis (Table 2)", range: "> 0" },
-    FieldDoc { path: "contact.model1.extension_radius_mm", doc: "Model 1 extension facet radius r₂", range: "> 0" },
-    FieldDoc { path: "contact.model1.flexion_radius_mm", doc: "Model 1 flexion facet radius r₁", range: "> 0" },
-    FieldDoc { path: "contact.model1.switch_deg", doc: "flexion angle where the contact passes from the extension to the flexion facet", range: "theta_min_deg to theta_max_deg" },
-    FieldDoc { path: "contact.model1.roll_slide_ratio", doc: "constant s_roll/s_slide (λ = 1 − 1/ratio)", range: "> 0.5" },
-    FieldDoc { path: "contact.model2.major_mm", doc: "Model 2 femoral ellipse semi-axis along the plateau", range: "> 0, >= minor_mm" },
-    FieldDoc { path: "contact.model2.minor_mm", doc: "Model 2 femoral ellipse semi-axis across the plateau", range: "> 0, <= major_mm" },
-    FieldDoc { path: "contact.model3.femur_major_mm", doc: "Model 3 femoral ellipse major semi-axis", range: "> 0, >= femur_minor_mm" },
-    FieldDoc { path: "contact.model3.femur_minor_mm", doc: "Model 3 femoral ellipse minor semi-axis", range: "> 0, <= femur_major_mm" },
-    FieldDoc { path: "contact.model3.tibia_major_mm", doc: "Model 3 tibial ellipse major semi-axis", range: "> 0, >= tibia_minor_mm" },
-    FieldDoc { path: "contact.model3.tibia_minor_mm", doc: "Model 3 tibial ellipse minor semi-axis", range: "> 0, <= tibia_major_mm" },
-    FieldDoc { path: "contact.model3.eq7_roll", doc: "Eq. 7a coefficients c0..c5 of s_roll/r_maj (θ in rad, negative in the paper's sign)", range: "1 to 8 finite numbers, ds_roll/dθ ≠ 0 on the range" },
-    FieldDoc { path: "contact.model3.eq7_slide", doc: "Eq. 7b coefficients c0..c5 of s_slide/r_maj; sliding law λ = 1 + s′_slide/s′_roll", range: "1 to 8 finite numbers" },
-    FieldDoc { path: "eta_sweep.eta_min_kg_per_m", doc: "first η of eta_sweep.rrd", range: ">= 0" },
-    FieldDoc { path: "eta_sweep.eta_max_kg_per_m", doc: "last η of eta_sweep.rrd", range: ">= eta_min_kg_per_m" },
-    FieldDoc { path: "eta_sweep.eta_step_kg_per_m", doc: "η spacing of eta_sweep.rrd", range: "> 0, at most 1000 runs" },
-    FieldDoc { path: "recording.scene_dt_s", doc: "scene poses are logged at most this often; series at every sample [s]", range: ">= dt_s" },
-    FieldDoc { path: "recording.max_output_mib", doc: "refuse runs whose recordings would exceed this size [MiB]", range: "> 0" },
+    FieldDoc {
+        path: "trajectory.theta_start_deg",
+        doc: "flexion angle at rest at t = 0 (θ < 0 is hyperextension)",
+        range: "-90 to 180, below theta_end_deg",
+    },
+    FieldDoc {
+        path: "trajectory.theta_end_deg",
+        doc: "flexion angle at rest at the end",
+        range: "above theta_start_deg, at most 180",
+    },
+    FieldDoc {
+        path: "trajectory.t_acc_s",
+        doc: "constant-acceleration phase [s]",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "trajectory.t_cruise_s",
+        doc: "constant-velocity phase [s]",
+        range: ">= 0",
+    },
+    FieldDoc {
+        path: "trajectory.t_dec_s",
+        doc: "constant-deceleration phase [s]",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "trajectory.dt_s",
+        doc: "sample spacing of the uniform time grid, both ends included [s]",
+        range: "> 0, at most the duration",
+    },
+    FieldDoc {
+        path: "leg.lower_leg_mass_kg",
+        doc: "lower-leg mass, lumped at O (Table 2)",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "leg.foot_mass_kg",
+        doc: "foot mass, lumped at O (Table 2)",
+        range: ">= 0",
+    },
+    FieldDoc {
+        path: "leg.j_o_kg_m2",
+        doc: "calf moment of inertia about O; J = J_O + m r² (0: the paper's point mass)",
+        range: ">= 0",
+    },
+    FieldDoc {
+        path: "leg.gravity_m_s2",
+        doc: "gravitational acceleration, along -y",
+        range: ">= 0",
+    },
+    FieldDoc {
+        path: "knee.r_source",
+        doc: "BJK's r(θ): \"eq8\" (the paper's fit) or \"model3\" (|Ci − O| from the contact kinematics)",
+        range: "\"eq8\" or \"model3\"",
+    },
+    FieldDoc {
+        path: "knee.eq8_mm",
+        doc: "Eq. 8 coefficients c0..c4, r = Σ cᵢ θⁱ with r in mm and θ in rad",
+        range: "1 to 8 finite numbers, r > 0 on the trajectory",
+    },
+    FieldDoc {
+        path: "knee.r_pj_mm",
+        doc: "PJ's constant r [mm]; absent: r(theta_align)",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "exo.eta_kg_per_m",
+        doc: "mass-to-length ratio η of both links (0: massless exoskeleton)",
+        range: ">= 0",
+    },
+    FieldDoc {
+        path: "exo.upper_link_length_m",
+        doc: "L₁: upper link, a uniform bar from the thigh pin A (this far proximal to Ci on the femur axis) to K [m]",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "exo.lower_link_length_m",
+        doc: "lower link, a uniform bar from K through O [m]",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "exo.theta_align_deg",
+        doc: "posture in which the exoskeleton is strapped on with K at Ci; absent: theta_start_deg",
+        range: "within the trajectory's range",
+    },
+    FieldDoc {
+        path: "exo.assembly",
+        doc: "loop-closure branch of K: \"continuity\" (nearest K at the previous sample, from K = Ci at the fitting) or \"nearest_ci\" (nearest Ci at every sample)",
+        range: "\"continuity\" or \"nearest_ci\"",
+    },
+    FieldDoc {
+        path: "exo.singular_condition",
+        doc: "condition number above which a Newton–Euler system counts as singular",
+        range: "> 1",
+    },
+    FieldDoc {
+        path: "contact.omega_rad_s",
+        doc: "constant flexion speed of the contact scenario (Table 1)",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "contact.theta_min_deg",
+        doc: "first flexion angle of the contact scenario",
+        range: "-90 to 0",
+    },
+    FieldDoc {
+        path: "contact.theta_max_deg",
+        doc: "last flexion angle of the contact scenario",
+        range: "0 to 180",
+    },
+    FieldDoc {
+        path: "contact.step_deg",
+        doc: "output spacing of the contact scenario",
+        range: "> 0, at most 15",
+    },
+    FieldDoc {
+        path: "contact.snapshot_every_deg",
+        doc: "femoral outline snapshots every this many degrees (Fig. 4a)",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "contact.initial_contact_x_mm",
+        doc: "contact position at θ = 0, from the IPTC",
+        range: "any finite value",
+    },
+    FieldDoc {
+        path: "contact.r0_mm",
+        doc: "O lies this far below the tibial ellipse's centre on the tibial axis (Table 2)",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "contact.model1.extension_radius_mm",
+        doc: "Model 1 extension facet radius r₂",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "contact.model1.flexion_radius_mm",
+        doc: "Model 1 flexion facet radius r₁",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "contact.model1.switch_deg",
+        doc: "flexion angle where the contact passes from the extension to the flexion facet",
+        range: "theta_min_deg to theta_max_deg",
+    },
+    FieldDoc {
+        path: "contact.model1.roll_slide_ratio",
+        doc: "constant s_roll/s_slide (λ = 1 − 1/ratio; below 1 the contact moves forwards on the tibia)",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "contact.model2.major_mm",
+        doc: "Model 2 femoral ellipse semi-axis along the plateau",
+        range: "> 0, >= minor_mm",
+    },
+    FieldDoc {
+        path: "contact.model2.minor_mm",
+        doc: "Model 2 femoral ellipse semi-axis across the plateau",
+        range: "> 0, <= major_mm",
+    },
+    FieldDoc {
+        path: "contact.model3.femur_major_mm",
+        doc: "Model 3 femoral ellipse major semi-axis",
+        range: "> 0, >= femur_minor_mm",
+    },
+    FieldDoc {
+        path: "contact.model3.femur_minor_mm",
+        doc: "Model 3 femoral ellipse minor semi-axis",
+        range: "> 0, <= femur_major_mm",
+    },
+    FieldDoc {
+        path: "contact.model3.tibia_major_mm",
+        doc: "Model 3 tibial ellipse major semi-axis",
+        range: "> 0, >= tibia_minor_mm",
+    },
+    FieldDoc {
+        path: "contact.model3.tibia_minor_mm",
+        doc: "Model 3 tibial ellipse minor semi-axis",
+        range: "> 0, <= tibia_major_mm",
+    },
+    FieldDoc {
+        path: "contact.model3.eq7_roll",
+        doc: "Eq. 7a coefficients c0..c5 of s_roll/r_maj (θ in rad, negative in the paper's sign)",
+        range: "1 to 8 finite numbers, ds_roll/dθ ≠ 0 on the range",
+    },
+    FieldDoc {
+        path: "contact.model3.eq7_slide",
+        doc: "Eq. 7b coefficients c0..c5 of s_slide/r_maj; sliding law λ = 1 + s′_slide/s′_roll",
+        range: "1 to 8 finite numbers",
+    },
+    FieldDoc {
+        path: "eta_sweep.eta_min_kg_per_m",
+        doc: "first η of eta_sweep.rrd",
+        range: ">= 0",
+    },
+    FieldDoc {
+        path: "eta_sweep.eta_max_kg_per_m",
+        doc: "last η of eta_sweep.rrd",
+        range: ">= eta_min_kg_per_m",
+    },
+    FieldDoc {
+        path: "eta_sweep.eta_step_kg_per_m",
+        doc: "η spacing of eta_sweep.rrd",
+        range: "> 0, at most 1000 runs",
+    },
+    FieldDoc {
+        path: "recording.scene_dt_s",
+        doc: "scene poses are logged at most this often (below dt_s: every sample); series at every sample [s]",
+        range: "> 0",
+    },
+    FieldDoc {
+        path: "recording.max_output_mib",
+        doc: "refuse runs whose recordings would exceed this size [MiB]",
+        range: "> 0",
+    },
 ];
 
 impl Params {
     /// Parses a TOML parameter file; unknown keys get the nearest valid key as a hint.
     pub fn from_toml_str(text: &str) -> Result<Self, InputError> {
-        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| InputError::Parse {
-            message: e.message().to_owned(),
-        })?;
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| InputError::Parse {
+                message: e.message().to_owned(),
+            })?;
         Self::from_table(table)
     }
 
@@ -351,9 +511,11 @@ impl Params {
         Self::from_toml_str(&text).map_err(|e| e.in_file(path))
     }
 
-    /// Builds parameters from a TOML table, checking every key against [`FIELDS`].
-    pub fn from_table(table: toml::Table) -> Result<Self, InputError> {
+    /// Builds parameters from a TOML table, checking every key against [`FIELDS`] and every
+    /// value's type against the defaults (integers are accepted for floats).
+    pub fn from_table(mut table: toml::Table) -> Result<Self, InputError> {
         check_keys(&table, "")?;
+        coerce_types(&mut table, &Params::default().to_table(), "")?;
         toml::Value::Table(table)
             .try_into()
             .map_err(|e: toml::de::Error| InputError::Parse {
@@ -372,7 +534,9 @@ impl Params {
         let parsed: toml::Value = parse_value(value).ok_or_else(|| InputError::BadValue {
             field: path.to_owned(),
             value: value.to_owned(),
-            allowed: field_doc(path).map_or("a TOML value", |f| f.range).to_owned(),
+            allowed: field_doc(path)
+                .map_or("a TOML value", |f| f.range)
+                .to_owned(),
         })?;
         let mut table = self.to_table();
         let mut parts: Vec<&str> = path.split('.').collect();
@@ -387,20 +551,29 @@ impl Params {
         }
         // An integer literal for a float field is what users type: store it as a float.
         let parsed = match (node.get(leaf), parsed) {
-            (Some(toml::Value::Float(_)) | None, toml::Value::Integer(i)) if !matches!(leaf, "r_source" | "assembly") => {
+            (Some(toml::Value::Float(_)) | None, toml::Value::Integer(i))
+                if !matches!(leaf, "r_source" | "assembly") =>
+            {
                 toml::Value::Float(i as f64)
             }
             (_, v) => v,
         };
         node.insert(leaf.to_owned(), parsed);
-        *self = Self::from_table(table).map_err(|e| match e {
+        // Errors about this key quote the literal as typed.
+        let literal = |e: InputError| match e {
             InputError::Parse { .. } => InputError::BadValue {
                 field: path.to_owned(),
                 value: value.to_owned(),
                 allowed: field_doc(path).map_or("", |f| f.range).to_owned(),
             },
+            InputError::BadValue { field, allowed, .. } if field == path => InputError::BadValue {
+                field,
+                value: value.to_owned(),
+                allowed,
+            },
             other => other,
-        })?;
+        };
+        *self = Self::from_table(table).map_err(literal)?;
         Ok(())
     }
 
@@ -454,7 +627,10 @@ impl Params {
 /// Value an absent optional key stands for.
 fn default_of_optional(p: &Params, path: &str) -> f64 {
     match path {
-        "exo.theta_align_deg" => p.exo.theta_align_deg.unwrap_or(p.trajectory.theta_start_deg),
+        "exo.theta_align_deg" => p
+            .exo
+            .theta_align_deg
+            .unwrap_or(p.trajectory.theta_start_deg),
         "knee.r_pj_mm" => p.knee.r_pj_mm.unwrap_or_else(|| {
             let theta = p
                 .exo
@@ -490,6 +666,9 @@ fn format_value(v: &toml::Value) -> String {
 fn format_float(f: f64) -> String {
     if f.is_finite() && f == f.trunc() && f.abs() < 1e15 {
         format!("{f:.1}")
+    } else if f.is_finite() && f != 0.0 && (f.abs() >= 1e15 || f.abs() < 1e-4) {
+        // `{:e}` keeps huge and tiny values valid TOML floats (1e20, 1e-6).
+        format!("{f:e}")
     } else {
         format!("{f}")
     }
@@ -545,17 +724,89 @@ pub fn resolve_key(key: &str) -> Result<&'static str, InputError> {
     })
 }
 
+/// The candidate most like `key`: compared with the whole path, the leaf, and each leading
+/// run of the leaf's words (so `etaa` finds `eta_kg_per_m` through `eta`).
 fn nearest<'a>(key: &str, candidates: impl Iterator<Item = &'a str>) -> Option<String> {
     candidates
         .map(|c| {
             let leaf = c.rsplit('.').next().unwrap_or(c);
-            let d = strsim::normalized_damerau_levenshtein(key, c)
-                .max(strsim::normalized_damerau_levenshtein(key, leaf));
+            let words: Vec<&str> = leaf.split('_').collect();
+            let prefixes = (1..=words.len()).map(|n| words[..n].join("_"));
+            let d = prefixes
+                .map(|p| strsim::normalized_damerau_levenshtein(key, &p))
+                .chain([
+                    strsim::normalized_damerau_levenshtein(key, c),
+                    strsim::normalized_damerau_levenshtein(key, leaf),
+                ])
+                .fold(0.0, f64::max);
             (d, c)
         })
         .filter(|(d, _)| *d > 0.4)
         .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, c)| c.to_owned())
+        .map(|(_, c)| {
+            // An alias stands for its full path.
+            ALIASES
+                .iter()
+                .find(|(a, _)| *a == c)
+                .map_or(c, |(_, p)| p)
+                .to_owned()
+        })
+}
+
+/// Allowed strings of the enumerated keys.
+const CHOICES: &[(&str, &[&str])] = &[
+    ("knee.r_source", &["eq8", "model3"]),
+    ("exo.assembly", &["continuity", "nearest_ci"]),
+];
+
+/// Checks each value's type against the default's (optional keys are floats), converting
+/// integers to floats where a float is expected; a mismatch names the field and its range.
+fn coerce_types(
+    table: &mut toml::Table,
+    defaults: &toml::Table,
+    prefix: &str,
+) -> Result<(), InputError> {
+    for (k, v) in table.iter_mut() {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        let bad = |v: &toml::Value| InputError::BadValue {
+            field: path.clone(),
+            value: v.to_string(),
+            allowed: field_doc(&path)
+                .map_or("a table of keys", |f| f.range)
+                .to_owned(),
+        };
+        let float = toml::Value::Float(0.0);
+        let expected = defaults.get(k).unwrap_or(&float);
+        match (expected, &mut *v) {
+            (toml::Value::Table(d), toml::Value::Table(t)) => coerce_types(t, d, &path)?,
+            (toml::Value::Float(_), toml::Value::Integer(i)) => *v = toml::Value::Float(*i as f64),
+            (toml::Value::Float(_), toml::Value::Float(_)) => {}
+            (toml::Value::Array(_), toml::Value::Array(items)) => {
+                for item in items.iter_mut() {
+                    match item {
+                        toml::Value::Integer(i) => *item = toml::Value::Float(*i as f64),
+                        toml::Value::Float(_) => {}
+                        _ => return Err(bad(&toml::Value::Array(items.clone()))),
+                    }
+                }
+            }
+            (toml::Value::String(_), toml::Value::String(s)) => {
+                let ok = CHOICES
+                    .iter()
+                    .find(|(p, _)| *p == path)
+                    .is_none_or(|(_, choices)| choices.contains(&s.as_str()));
+                if !ok {
+                    return Err(bad(v));
+                }
+            }
+            _ => return Err(bad(v)),
+        }
+    }
+    Ok(())
 }
 
 /// Checks that every key of a (partial) table exists; `prefix` is the dotted path so far.
@@ -566,7 +817,9 @@ fn check_keys(table: &toml::Table, prefix: &str) -> Result<(), InputError> {
         } else {
             format!("{prefix}.{k}")
         };
-        let is_section = FIELDS.iter().any(|f| f.path.starts_with(&format!("{path}.")));
+        let is_section = FIELDS
+            .iter()
+            .any(|f| f.path.starts_with(&format!("{path}.")));
         let is_field = field_doc(&path).is_some();
         if is_section {
             match v {

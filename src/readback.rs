@@ -12,7 +12,8 @@ use std::path::Path;
 
 use anyhow::{Context as _, anyhow};
 use rerun::dataframe::{
-    ChunkStoreConfig, EntityPathFilter, QueryEngine, QueryExpression, TimelineName, ViewContentsSelector,
+    ChunkStoreConfig, EntityPathFilter, QueryEngine, QueryExpression, TimelineName,
+    ViewContentsSelector,
 };
 use rerun::external::arrow::array::{Array, ArrayRef, AsArray as _};
 use rerun::external::arrow::datatypes::{DataType, DurationNanosecondType, Float64Type, Int64Type};
@@ -35,7 +36,8 @@ pub fn nearest_theta(rows: &[SeriesRow], theta_deg: f64) -> Option<&SeriesRow> {
 
 /// The row nearest to time `t` [s].
 pub fn nearest_time(rows: &[SeriesRow], t: f64) -> Option<&SeriesRow> {
-    rows.iter().min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+    rows.iter()
+        .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
 }
 
 /// `x` rounded to `digits` significant digits, as text that is identical on every machine
@@ -51,7 +53,10 @@ pub fn round_sig(x: f64, digits: usize) -> String {
     let decimals = (digits as i32 - 1 - mag).max(0) as usize;
     let s = format!("{x:.decimals$}");
     // "-0.000" → "0.000"
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         s.trim_start_matches('-').to_owned()
     } else {
         s
@@ -134,21 +139,32 @@ impl RecordingFile {
     pub fn series(&self, entity: &str) -> anyhow::Result<Vec<SeriesRow>> {
         let query = self.query(entity, "time");
         let columns = self.engine.selected_schema_for_query(&query);
-        let find = |pred: &dyn Fn(&rerun::dataframe::external::re_chunk_store::ColumnDescriptor) -> bool| columns.iter().position(pred);
+        let find = |pred: &dyn Fn(
+            &rerun::dataframe::external::re_chunk_store::ColumnDescriptor,
+        ) -> bool| columns.iter().position(pred);
         use rerun::dataframe::external::re_chunk_store::ColumnDescriptor as C;
         let time_i = find(&|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == "time"))
             .ok_or_else(|| anyhow!("{entity}: no `time` timeline"))?;
-        let theta_i = find(&|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == "theta_mdeg"))
-            .ok_or_else(|| anyhow!("{entity}: no `theta_mdeg` timeline"))?;
-        let value_i = find(&|c| matches!(c, C::Component(d) if d.component.as_str() == "Scalars:scalars"))
-            .ok_or_else(|| anyhow!("{entity}: no scalar series here"))?;
+        let theta_i =
+            find(&|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == "theta_mdeg"))
+                .ok_or_else(|| anyhow!("{entity}: no `theta_mdeg` timeline"))?;
+        let value_i =
+            find(&|c| matches!(c, C::Component(d) if d.component.as_str() == "Scalars:scalars"))
+                .ok_or_else(|| anyhow!("{entity}: no scalar series here"))?;
         let mut rows = Vec::new();
         for batch in self.engine.query(query).into_batch_iter() {
-            let (t, th, v) = (batch.column(time_i), batch.column(theta_i), batch.column(value_i));
+            let (t, th, v) = (
+                batch.column(time_i),
+                batch.column(theta_i),
+                batch.column(value_i),
+            );
             for r in 0..batch.num_rows() {
-                let Some(value) = first_f64(v, r) else { continue };
+                let Some(value) = first_f64(v, r) else {
+                    continue;
+                };
                 rows.push(SeriesRow {
-                    time: duration_secs(t, r).ok_or_else(|| anyhow!("{entity}: row {r} has no time"))?,
+                    time: duration_secs(t, r)
+                        .ok_or_else(|| anyhow!("{entity}: row {r} has no time"))?,
                     theta_mdeg: int(th, r).ok_or_else(|| anyhow!("{entity}: row {r} has no θ"))?,
                     value,
                 });
@@ -175,7 +191,9 @@ impl RecordingFile {
         for batch in self.engine.query(query).into_batch_iter() {
             let (idx, v) = (batch.column(index_i), batch.column(value_i));
             for r in 0..batch.num_rows() {
-                let Some(value) = first_f64(v, r) else { continue };
+                let Some(value) = first_f64(v, r) else {
+                    continue;
+                };
                 let i = int(idx, r)
                     .or_else(|| duration_secs(idx, r).map(|s| (s * 1e9).round() as i64))
                     .ok_or_else(|| anyhow!("{entity}: row {r} has no index"))?;
@@ -197,17 +215,17 @@ impl RecordingFile {
         use rerun::dataframe::external::re_chunk_store::ColumnDescriptor as C;
         let i = columns
             .iter()
-            .position(|c| matches!(c, C::Component(d) if d.component.as_str() == "TextDocument:text"))
+            .position(
+                |c| matches!(c, C::Component(d) if d.component.as_str() == "TextDocument:text"),
+            )
             .ok_or_else(|| anyhow!("{entity}: no text document"))?;
         for batch in self.engine.query(query).into_batch_iter() {
             let col = batch.column(i);
-            if let Some(list) = col.as_list_opt::<i32>() {
-                if !list.is_null(0) {
-                    let inner = list.value(0);
-                    if let Some(s) = inner.as_string_opt::<i32>() {
-                        return Ok(s.value(0).to_owned());
-                    }
-                }
+            if let Some(list) = col.as_list_opt::<i32>()
+                && !list.is_null(0)
+                && let Some(s) = list.value(0).as_string_opt::<i32>()
+            {
+                return Ok(s.value(0).to_owned());
             }
         }
         Err(anyhow!("{entity}: empty"))

@@ -97,7 +97,10 @@ pub fn compute(model: &Model) -> anyhow::Result<Summary> {
             .iter()
             .any(|s| (s - t).abs() < 1e-9);
         let sides: &[(Side, &str)] = if is_switch {
-            &[(Side::Before, " (before switch)"), (Side::After, " (after switch)")]
+            &[
+                (Side::Before, " (before switch)"),
+                (Side::After, " (after switch)"),
+            ]
         } else {
             &[(Side::After, "")]
         };
@@ -158,7 +161,8 @@ fn zero_crossing(base: &Params, eta: f64, paper: (f64, f64)) -> anyhow::Result<Z
         Ok(s)
     };
     let (cont, near) = (run(Assembly::Continuity)?, run(Assembly::NearestCi)?);
-    let pick = |s: &FlexionSummary, f: fn(&crate::flexion::CaseSummary) -> (Option<f64>, Option<f64>)| {
+    let pick = |s: &FlexionSummary,
+                f: fn(&crate::flexion::CaseSummary) -> (Option<f64>, Option<f64>)| {
         [f(&s.cases[0]), f(&s.cases[1])]
     };
     let b = &cont.cases[0];
@@ -169,7 +173,9 @@ fn zero_crossing(base: &Params, eta: f64, paper: (f64, f64)) -> anyhow::Result<Z
         theta_after_deg: b.theta_after_zero.unwrap_or(f64::NAN).to_degrees(),
         exo: pick(&cont, |c| (c.f_r_before_zero, c.f_r_after_zero)),
         exo_nearest_ci: pick(&near, |c| (c.f_r_before_zero, c.f_r_after_zero)),
-        no_exo: pick(&cont, |c| (c.f_r_no_exo_before_zero, c.f_r_no_exo_after_zero)),
+        no_exo: pick(&cont, |c| {
+            (c.f_r_no_exo_before_zero, c.f_r_no_exo_after_zero)
+        }),
     })
 }
 
@@ -214,15 +220,29 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
         .map(|m| contact_run(m, &grid))
         .collect::<anyhow::Result<_>>()?;
     let mut angles = vec![cp.theta_min_deg];
-    angles.extend((0..).map(|k| 10.0 * k as f64).take_while(|a| *a <= cp.theta_max_deg + 1e-9));
+    angles.extend(
+        (0..)
+            .map(|k| 10.0 * k as f64)
+            .take_while(|a| *a <= cp.theta_max_deg + 1e-9),
+    );
     let at: Vec<Vec<ContactSample>> = models
         .iter()
-        .map(|m| contact_run(m, &angles.iter().map(|a| a.to_radians()).collect::<Vec<_>>()))
+        .map(|m| {
+            contact_run(
+                m,
+                &angles.iter().map(|a| a.to_radians()).collect::<Vec<_>>(),
+            )
+        })
         .collect::<anyhow::Result<_>>()?;
     let positions = angles
         .iter()
         .enumerate()
-        .map(|(i, a)| (*a, [at[0][i].contact.x, at[1][i].contact.x, at[2][i].contact.x]))
+        .map(|(i, a)| {
+            (
+                *a,
+                [at[0][i].contact.x, at[1][i].contact.x, at[2][i].contact.x],
+            )
+        })
         .collect();
     let ratios1: Vec<f64> = runs[0]
         .iter()
@@ -265,10 +285,7 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
         model3_ratio_of_means: ratio_of_means,
         model3_median_ratio: median,
         model3_ratio_at_zero: zero.roll_slide_ratio().unwrap_or(f64::NAN),
-        model3_forward_sliding_deg: backward
-            .first()
-            .zip(backward.last())
-            .map(|(a, b)| (*a, *b)),
+        model3_forward_sliding_deg: backward.first().zip(backward.last()).map(|(a, b)| (*a, *b)),
         model2_negative_from_deg: first_zero(&models[1], &grid, &xs2)?.map(f64::to_degrees),
         model3_min_x: m3.iter().map(|s| s.contact.x).fold(f64::INFINITY, f64::min),
         max_r_difference_mm: (max_diff.0.abs(), max_diff.1),
@@ -302,13 +319,38 @@ impl std::fmt::Display for Summary {
         let _ = writeln!(
             s,
             "{:<22} {:>9} | {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} {:>9} | {:>8} {:>8} {:>8} {:>8}",
-            "θ", "t [s]", "f_r BJK", "f_r BJK", "f_r PJ", "f_r PJ", "f_θ BJK", "f_θ BJK", "f_θ PJ", "f_θ PJ",
-            "τ_a BJK", "τ_a BJK", "τ_a PJ", "τ_a PJ"
+            "θ",
+            "t [s]",
+            "f_r BJK",
+            "f_r BJK",
+            "f_r PJ",
+            "f_r PJ",
+            "f_θ BJK",
+            "f_θ BJK",
+            "f_θ PJ",
+            "f_θ PJ",
+            "τ_a BJK",
+            "τ_a BJK",
+            "τ_a PJ",
+            "τ_a PJ"
         );
         let _ = writeln!(
             s,
             "{:<22} {:>9} | {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9} {:>9} | {:>8} {:>8} {:>8} {:>8}",
-            "", "", "no exo", "exo", "no exo", "exo", "no exo", "exo", "no exo", "exo", "no exo", "exo", "no exo", "exo"
+            "",
+            "",
+            "no exo",
+            "exo",
+            "no exo",
+            "exo",
+            "no exo",
+            "exo",
+            "no exo",
+            "exo",
+            "no exo",
+            "exo",
+            "no exo",
+            "exo"
         );
         for r in &self.rows {
             let exo = |c: &CaseSample, g: fn(&crate::dynamics::CalfLoads) -> f64| {
@@ -334,16 +376,28 @@ impl std::fmt::Display for Summary {
                 opt(exo(p, |l| l.tau_a), 8, 3),
             );
         }
-        let _ = writeln!(s, "forces in N (f_r > 0: bone in compression), torques in N·m (> 0 flexes)");
+        let _ = writeln!(
+            s,
+            "forces in N (f_r > 0: bone in compression), torques in N·m (> 0 flexes)"
+        );
         let _ = writeln!(s);
-        let _ = writeln!(s, "f_r at the samples just before and just after θ = 0 (obs. 3), with the exoskeleton [N]");
+        let _ = writeln!(
+            s,
+            "f_r at the samples just before and just after θ = 0 (obs. 3), with the exoskeleton [N]"
+        );
         let _ = writeln!(
             s,
             "{:>10} {:>18} | {:>22} | {:>22} | {:>22} | {:>22}",
-            "η [kg/m]", "paper (0⁻, 0⁺)", "BJK (continuity)", "PJ (continuity)", "BJK (K nearest Ci)", "BJK without exo"
+            "η [kg/m]",
+            "paper (0⁻, 0⁺)",
+            "BJK (continuity)",
+            "PJ (continuity)",
+            "BJK (K nearest Ci)",
+            "BJK without exo"
         );
         for z in &self.zero_crossings {
-            let pair = |p: (Option<f64>, Option<f64>)| format!("({}, {})", opt(p.0, 9, 2), opt(p.1, 9, 2));
+            let pair =
+                |p: (Option<f64>, Option<f64>)| format!("({}, {})", opt(p.0, 9, 2), opt(p.1, 9, 2));
             let _ = writeln!(
                 s,
                 "{:>10.2} {:>18} | {:>22} | {:>22} | {:>22} | {:>22}",
@@ -382,7 +436,11 @@ impl std::fmt::Display for Summary {
         let _ = writeln!(s);
         let c = &self.contact;
         let _ = writeln!(s, "Contact position from the IPTC [mm] (Fig. 3)");
-        let _ = writeln!(s, "{:>8} {:>10} {:>10} {:>10}", "θ [°]", "Model 1", "Model 2", "Model 3");
+        let _ = writeln!(
+            s,
+            "{:>8} {:>10} {:>10} {:>10}",
+            "θ [°]", "Model 1", "Model 2", "Model 3"
+        );
         for (a, x) in &c.positions {
             let _ = writeln!(s, "{:>8.1} {:>10.3} {:>10.3} {:>10.3}", a, x[0], x[1], x[2]);
         }
@@ -397,7 +455,10 @@ impl std::fmt::Display for Summary {
             c.model3_ratio_of_means, c.model3_median_ratio, c.model3_ratio_at_zero
         );
         if let Some((a, b)) = c.model3_forward_sliding_deg {
-            let _ = writeln!(s, "Model 3 slides forward (v_slide < 0) from {a:.2}° to {b:.2}° of the output grid");
+            let _ = writeln!(
+                s,
+                "Model 3 slides forward (v_slide < 0) from {a:.2}° to {b:.2}° of the output grid"
+            );
         }
         let _ = writeln!(
             s,

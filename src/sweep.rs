@@ -90,7 +90,10 @@ pub fn parse_shard(spec: &str) -> Result<(usize, usize), InputError> {
         reason: "expected I/N with 1 <= I <= N, e.g. 3/8".into(),
     };
     let (i, n) = spec.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
     if n == 0 || i == 0 || i > n {
         return Err(bad());
     }
@@ -242,7 +245,8 @@ pub fn csv_row(r: &RunResult) -> String {
 /// The η values of `eta_sweep.rrd`: min to max every step, both ends included [kg/m].
 pub fn eta_values(p: &Params) -> Vec<f64> {
     let s = &p.eta_sweep;
-    let n = ((s.eta_max_kg_per_m - s.eta_min_kg_per_m) / s.eta_step_kg_per_m + 1e-9).floor() as usize;
+    let n =
+        ((s.eta_max_kg_per_m - s.eta_min_kg_per_m) / s.eta_step_kg_per_m + 1e-9).floor() as usize;
     (0..=n)
         .map(|i| s.eta_min_kg_per_m + s.eta_step_kg_per_m * i as f64)
         .collect()

@@ -118,7 +118,8 @@ pub struct TimeGrid {
 impl TimeGrid {
     /// The grid with spacing as close to `dt` as possible but not larger: N = ⌈T/dt⌉.
     pub fn new(duration: f64, dt: f64) -> Self {
-        let n = (duration / dt * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+        // Clamped so that absurd inputs cannot overflow; validation bounds the count anyway.
+        let n = (duration / dt * (1.0 - 1e-12)).ceil().clamp(1.0, 1e15) as u64;
         Self {
             intervals: n,
             duration,

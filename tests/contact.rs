@@ -9,7 +9,10 @@ use kneesim::knee::Polynomial;
 use nalgebra::Vector2;
 
 fn flat() -> Profile {
-    Profile::Line { origin: Vector2::new(31.0, 0.0), normal_angle: FRAC_PI_2 }
+    Profile::Line {
+        origin: Vector2::new(31.0, 0.0),
+        normal_angle: FRAC_PI_2,
+    }
 }
 
 fn on_flat(femur: Profile, law: SlidingLaw) -> ContactModel {
@@ -26,21 +29,36 @@ fn on_flat(femur: Profile, law: SlidingLaw) -> ContactModel {
 }
 
 fn samples(m: &ContactModel, thetas: &[f64]) -> Vec<ContactSample> {
-    m.solve(thetas).expect("integration").iter().map(|s| m.sample(s)).collect()
+    m.solve(thetas)
+        .expect("integration")
+        .iter()
+        .map(|s| m.sample(s))
+        .collect()
 }
 
 fn grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect()
+    (0..=n)
+        .map(|i| lo + (hi - lo) * i as f64 / n as f64)
+        .collect()
 }
 
 #[test]
 fn a_circle_rolling_on_a_line_travels_rho_theta() {
     let rho = 32.0;
-    let m = on_flat(Profile::Circle { centre: Vector2::new(31.0, rho), radius: rho }, SlidingLaw::PureRolling);
+    let m = on_flat(
+        Profile::Circle {
+            centre: Vector2::new(31.0, rho),
+            radius: rho,
+        },
+        SlidingLaw::PureRolling,
+    );
     for s in samples(&m, &grid(-0.3, 2.2, 50)) {
         let th = s.state.theta;
         assert!((s.s_roll() - rho * th).abs() < 1e-9, "s_roll at {th}");
-        assert!((s.contact.x - (31.0 - rho * th)).abs() < 1e-9, "contact at {th}");
+        assert!(
+            (s.contact.x - (31.0 - rho * th)).abs() < 1e-9,
+            "contact at {th}"
+        );
         assert!(s.s_slide().abs() < 1e-9);
         // The centre stays at height ρ above the contact.
         let centre = s.rotation() * Vector2::new(31.0, rho) + s.translation;
@@ -52,11 +70,19 @@ fn a_circle_rolling_on_a_line_travels_rho_theta() {
 fn a_constant_ratio_gives_that_roll_slide_ratio() {
     for k in [1.7, 3.0, 0.8] {
         let m = on_flat(
-            Profile::Ellipse { centre: Vector2::new(31.0, 21.1), a: 25.3, b: 21.1 },
+            Profile::Ellipse {
+                centre: Vector2::new(31.0, 21.1),
+                a: 25.3,
+                b: 21.1,
+            },
             SlidingLaw::RollSlideRatio(k),
         );
         for s in samples(&m, &grid(0.05, 2.0, 40)) {
-            assert!((s.s_roll() / s.s_slide() - k).abs() < 1e-9 * k, "k = {k} at {}", s.state.theta);
+            assert!(
+                (s.s_roll() / s.s_slide() - k).abs() < 1e-9 * k,
+                "k = {k} at {}",
+                s.state.theta
+            );
             assert!((s.roll_slide_ratio().expect("defined") - k).abs() < 1e-9 * k);
         }
     }
@@ -67,8 +93,14 @@ fn a_circle_rolling_on_a_circle_covers_the_reduced_arc_on_each() {
     let (ra, rb) = (21.0, 44.0);
     let m = ContactModel {
         name: "circles".into(),
-        femur: Profile::Circle { centre: Vector2::new(31.0, ra), radius: ra },
-        tibia: Profile::Circle { centre: Vector2::new(31.0, -rb), radius: rb },
+        femur: Profile::Circle {
+            centre: Vector2::new(31.0, ra),
+            radius: ra,
+        },
+        tibia: Profile::Circle {
+            centre: Vector2::new(31.0, -rb),
+            radius: rb,
+        },
         law: SlidingLaw::PureRolling,
         u_femur0: -FRAC_PI_2,
         u_tibia0: FRAC_PI_2,
@@ -102,11 +134,22 @@ fn perimeter(a: f64, b: f64) -> f64 {
 #[test]
 fn an_ellipse_rolled_through_a_full_turn_travels_its_perimeter() {
     for (a, b) in [(25.3, 21.1), (33.6, 23.0), (40.0, 10.0)] {
-        let m = on_flat(Profile::Ellipse { centre: Vector2::new(31.0, b), a, b }, SlidingLaw::PureRolling);
+        let m = on_flat(
+            Profile::Ellipse {
+                centre: Vector2::new(31.0, b),
+                a,
+                b,
+            },
+            SlidingLaw::PureRolling,
+        );
         let turn = samples(&m, &grid(0.0, 2.0 * PI, 360));
         let last = turn.last().expect("samples");
         let p = perimeter(a, b);
-        assert!((last.s_roll() - p).abs() < 1e-9, "{a}×{b}: {} vs {p}", last.s_roll());
+        assert!(
+            (last.s_roll() - p).abs() < 1e-9,
+            "{a}×{b}: {} vs {p}",
+            last.s_roll()
+        );
         assert!((last.contact.x - (31.0 - p)).abs() < 1e-9);
         // Back to the starting orientation: the same vertex touches again.
         assert!((last.state.u_femur - (-FRAC_PI_2 - 2.0 * PI)).abs() < 1e-12);
@@ -127,9 +170,19 @@ fn the_profiles_touch_at_every_output_sample_without_penetrating() {
             let rot = s.rotation();
             // Points coincide and normals are opposite.
             let on_femur = rot * m.femur.point(s.state.u_femur) + s.translation;
-            assert!((on_femur - s.contact).norm() < 1e-9, "{} at {}", m.name, s.state.theta);
+            assert!(
+                (on_femur - s.contact).norm() < 1e-9,
+                "{} at {}",
+                m.name,
+                s.state.theta
+            );
             let n = rot * m.femur.normal(s.state.u_femur) + m.tibia.normal(s.state.u_tibia);
-            assert!(n.norm() < 1e-9, "{} normals at {}: {n:?}", m.name, s.state.theta);
+            assert!(
+                n.norm() < 1e-9,
+                "{} normals at {}: {n:?}",
+                m.name,
+                s.state.theta
+            );
             // No femoral point lies inside the tibia.
             for q in &outline {
                 let w = rot * q + s.translation;
@@ -138,7 +191,12 @@ fn the_profiles_touch_at_every_output_sample_without_penetrating() {
                     Profile::Ellipse { centre, a, b } => -inside(w, *centre, *a, *b) * b,
                     _ => unreachable!(),
                 };
-                assert!(depth < 1e-9, "{} penetrates by {depth} mm at {}", m.name, s.state.theta);
+                assert!(
+                    depth < 1e-9,
+                    "{} penetrates by {depth} mm at {}",
+                    m.name,
+                    s.state.theta
+                );
             }
         }
     }
@@ -174,10 +232,17 @@ fn mirroring_both_profiles_mirrors_the_motion() {
         let thetas = grid(-0.08, 2.0, 40);
         let neg: Vec<f64> = thetas.iter().map(|t| -t).collect();
         for (a, b) in samples(&m, &thetas).iter().zip(samples(&mirror, &neg)) {
-            assert!((a.contact.x + b.contact.x).abs() < 1e-9 && (a.contact.y - b.contact.y).abs() < 1e-9, "{}", m.name);
+            assert!(
+                (a.contact.x + b.contact.x).abs() < 1e-9
+                    && (a.contact.y - b.contact.y).abs() < 1e-9,
+                "{}",
+                m.name
+            );
             let (ca, cb) = (a.initial_contact, b.initial_contact);
             assert!((ca.x + cb.x).abs() < 1e-9 && (ca.y - cb.y).abs() < 1e-9);
-            assert!((a.s_roll() + b.s_roll()).abs() < 1e-9 && (a.s_slide() + b.s_slide()).abs() < 1e-9);
+            assert!(
+                (a.s_roll() + b.s_roll()).abs() < 1e-9 && (a.s_slide() + b.s_slide()).abs() < 1e-9
+            );
         }
     }
 }
@@ -185,8 +250,14 @@ fn mirroring_both_profiles_mirrors_the_motion() {
 #[test]
 fn model3_sliding_law_is_the_ratio_of_the_eq7_derivatives() {
     let p = Params::default().contact.model3;
-    let (roll, slide) = (Polynomial::new(p.eq7_roll.clone()), Polynomial::new(p.eq7_slide.clone()));
-    let law = SlidingLaw::Eq7 { roll: roll.clone(), slide: slide.clone() };
+    let (roll, slide) = (
+        Polynomial::new(p.eq7_roll.clone()),
+        Polynomial::new(p.eq7_slide.clone()),
+    );
+    let law = SlidingLaw::Eq7 {
+        roll: roll.clone(),
+        slide: slide.clone(),
+    };
     let (l0, _) = law.lambda(0.0);
     assert!((l0 - (1.0 - 0.513 / 0.926)).abs() < 1e-12, "λ(0) = {l0}");
     let h = 1e-6;
@@ -210,8 +281,14 @@ fn derived_r_has_analytic_derivatives_that_match_differences() {
         let r = |i: usize| m.derived_radial(&s[i]).expect("calf centre");
         let (a, c, b) = (r(0), r(1), r(2));
         assert!(((b.r - a.r) / (2.0 * h) - c.dr).abs() < 1e-6, "r′ at {th}");
-        assert!(((b.dr - a.dr) / (2.0 * h) - c.ddr).abs() < 1e-5, "r″ at {th}");
-        assert!(((b.r - 2.0 * c.r + a.r) / (h * h) - c.ddr).abs() < 1e-2, "r″ from r at {th}");
+        assert!(
+            ((b.dr - a.dr) / (2.0 * h) - c.ddr).abs() < 1e-5,
+            "r″ at {th}"
+        );
+        assert!(
+            ((b.r - 2.0 * c.r + a.r) / (h * h) - c.ddr).abs() < 1e-2,
+            "r″ from r at {th}"
+        );
     }
 }
 
@@ -223,7 +300,9 @@ fn the_model3_knee_carries_the_derived_r_into_the_dynamics() {
     let model = kneesim::Model::new(params).expect("valid");
     let m = contact::model3(&Params::default().contact);
     for th in [-0.08, 0.0, 0.5, 1.3, 2.0] {
-        let direct = m.derived_radial(&m.solve(&[th]).expect("integration")[0]).expect("calf centre");
+        let direct = m
+            .derived_radial(&m.solve(&[th]).expect("integration")[0])
+            .expect("calf centre");
         let knee = model.knees[0].radial(th);
         assert!((knee.r * 1e3 - direct.r).abs() < 1e-9, "r at {th}");
         assert!((knee.dr * 1e3 - direct.dr).abs() < 1e-7, "r′ at {th}");
@@ -246,7 +325,12 @@ fn contact_positions_match_the_independent_reference_to_0_01_mm() {
         let th: f64 = v[col("theta_deg")].parse::<f64>().expect("θ").to_radians();
         let s = samples(&models[m - 1], &[th]).remove(0);
         let x: f64 = v[col("contact_x_mm")].parse().expect("x");
-        assert!((s.contact.x - x).abs() < 0.01, "model {m} at {}°: {} vs {x}", th.to_degrees(), s.contact.x);
+        assert!(
+            (s.contact.x - x).abs() < 0.01,
+            "model {m} at {}°: {} vs {x}",
+            th.to_degrees(),
+            s.contact.x
+        );
         if m == 3 {
             let r: f64 = v[col("r_derived_mm")].parse().expect("r");
             let ours = models[2].derived_radial(&s.state).expect("calf centre").r;

@@ -16,12 +16,17 @@ fn model(edit: impl FnOnce(&mut Params)) -> Model {
 }
 
 fn run(m: &Model) -> Vec<FlexionSample> {
-    FlexionRun::new(m, false).expect("run").collect_all().expect("samples")
+    FlexionRun::new(m, false)
+        .expect("run")
+        .collect_all()
+        .expect("samples")
 }
 
 /// Both knees at one instant, K on the branch nearest `near`.
 fn at(m: &Model, motion: &Motion, near: [Vector2<f64>; 2]) -> [CaseSample; 2] {
-    [0, 1].map(|i| inverse_dynamics(&m.calf, &m.knees[i], &m.dyads[i], motion, near[i]).expect("reachable"))
+    [0, 1].map(|i| {
+        inverse_dynamics(&m.calf, &m.knees[i], &m.dyads[i], motion, near[i]).expect("reachable")
+    })
 }
 
 #[test]
@@ -30,11 +35,22 @@ fn static_equilibrium_gives_the_weight_components() {
     let g = m.calf.mass * m.calf.gravity;
     for deg in [-5.0f64, 0.0, 20.0, 47.0, 90.0, 115.0] {
         let th = deg.to_radians();
-        let motion = Motion { t: 0.0, theta: th, omega: 0.0, alpha: 0.0 };
+        let motion = Motion {
+            t: 0.0,
+            theta: th,
+            omega: 0.0,
+            alpha: 0.0,
+        };
         for s in at(&m, &motion, [Vector2::zeros(); 2]) {
             assert!((s.no_exo.f_r + g * th.sin()).abs() < 1e-12, "f_r at {deg}°");
-            assert!((s.no_exo.f_theta + g * th.cos()).abs() < 1e-12, "f_θ at {deg}°");
-            assert!((s.no_exo.tau_a + s.knee.r * g * th.cos()).abs() < 1e-12, "τ_a at {deg}°");
+            assert!(
+                (s.no_exo.f_theta + g * th.cos()).abs() < 1e-12,
+                "f_θ at {deg}°"
+            );
+            assert!(
+                (s.no_exo.tau_a + s.knee.r * g * th.cos()).abs() < 1e-12,
+                "τ_a at {deg}°"
+            );
         }
     }
 }
@@ -46,11 +62,19 @@ fn static_exoskeleton_carries_its_own_weight() {
     let m = model(|p| p.exo.eta_kg_per_m = 1.3);
     let weight = (m.dyads[0].upper.mass + m.dyads[0].lower.mass) * m.calf.gravity;
     for deg in [-5.0f64, 10.0, 60.0, 115.0] {
-        let motion = Motion { t: 0.0, theta: deg.to_radians(), omega: 0.0, alpha: 0.0 };
+        let motion = Motion {
+            t: 0.0,
+            theta: deg.to_radians(),
+            omega: 0.0,
+            alpha: 0.0,
+        };
         for s in at(&m, &motion, [Vector2::zeros(); 2]) {
             let e = s.exo.expect("not singular");
             let support = e.forces.f_a + e.forces.f_o;
-            assert!(support.x.abs() < 1e-9 && (support.y - weight).abs() < 1e-9, "{deg}°: {support:?}");
+            assert!(
+                support.x.abs() < 1e-9 && (support.y - weight).abs() < 1e-9,
+                "{deg}°: {support:?}"
+            );
         }
     }
 }
@@ -106,8 +130,16 @@ fn loop_closure_holds_along_the_whole_trajectory() {
     for s in run(&m) {
         for (i, c) in s.cases.iter().enumerate() {
             let d = &m.dyads[i];
-            assert!(((c.dyad.k - d.a).norm() - d.l1).abs() < 1e-12, "|AK| at {}", s.index);
-            assert!(((c.knee.o - c.dyad.k).norm() - d.l2).abs() < 1e-12, "|KO| at {}", s.index);
+            assert!(
+                ((c.dyad.k - d.a).norm() - d.l1).abs() < 1e-12,
+                "|AK| at {}",
+                s.index
+            );
+            assert!(
+                ((c.knee.o - c.dyad.k).norm() - d.l2).abs() < 1e-12,
+                "|KO| at {}",
+                s.index
+            );
         }
     }
 }
@@ -120,16 +152,26 @@ fn fitting_puts_k_at_ci_and_pj_keeps_it_there() {
     // With PJ, K = Ci is a solution at every posture and continuity keeps it (the exoskeleton
     // turns rigidly with the leg), also through the straight posture at θ = 0.
     for x in &s {
-        assert!(x.cases[1].dyad.k.norm() < 1e-6, "PJ K left Ci at sample {}", x.index);
+        assert!(
+            x.cases[1].dyad.k.norm() < 1e-6,
+            "PJ K left Ci at sample {}",
+            x.index
+        );
     }
     // With BJK the dyad never straightens: r(θ) < L₂ near full extension.
-    assert!(s.iter().all(|x| x.cases[0].dyad.bend.abs() > 3f64.to_radians()));
+    assert!(
+        s.iter()
+            .all(|x| x.cases[0].dyad.bend.abs() > 3f64.to_radians())
+    );
 }
 
 /// Central difference of a sampled quantity over an exact time step.
 fn central(m: &Model, t: f64, h: f64, f: impl Fn(&[CaseSample; 2]) -> [f64; 2]) -> [f64; 2] {
     let near = at(m, &m.profile.at(t), [Vector2::zeros(); 2]).map(|c| c.dyad.k);
-    let (a, b) = (f(&at(m, &m.profile.at(t - h), near)), f(&at(m, &m.profile.at(t + h), near)));
+    let (a, b) = (
+        f(&at(m, &m.profile.at(t - h), near)),
+        f(&at(m, &m.profile.at(t + h), near)),
+    );
     [(b[0] - a[0]) / (2.0 * h), (b[1] - a[1]) / (2.0 * h)]
 }
 
@@ -140,7 +182,7 @@ fn analytic_rates_match_central_differences() {
     // Inside each phase, away from θ = 0 (PJ is singular there) and from the switches.
     for t in [0.12, 0.4, 0.7, 1.1, 1.45, 1.7, 1.93] {
         let s = at(&m, &m.profile.at(t), [Vector2::zeros(); 2]);
-        let e = s.clone().map(|c| c.exo.expect("regular"));
+        let e = s.map(|c| c.exo.expect("regular"));
         // r: ṙ and r̈ (the Eq. 3 chain rule against differences in time).
         let dr = central(&m, t, h, |c| [c[0].knee.r, c[1].knee.r]);
         let ddr = central(&m, t, h, |c| [c[0].knee.r_dot, c[1].knee.r_dot]);
@@ -151,18 +193,48 @@ fn analytic_rates_match_central_differences() {
         let ang = |u: Vector2<f64>| u.y.atan2(u.x);
         let dphi1 = central(&m, t, h, |c| [ang(c[0].dyad.u1), ang(c[1].dyad.u1)]);
         let dphi2 = central(&m, t, h, |c| [ang(c[0].dyad.u2), ang(c[1].dyad.u2)]);
-        let dw1 = central(&m, t, h, |c| c.map(|x| x.exo.as_ref().map_or(0.0, |e| e.motion.w1)));
-        let dw2 = central(&m, t, h, |c| c.map(|x| x.exo.as_ref().map_or(0.0, |e| e.motion.w2)));
+        let dw1 = central(&m, t, h, |c| {
+            c.map(|x| x.exo.as_ref().map_or(0.0, |e| e.motion.w1))
+        });
+        let dw2 = central(&m, t, h, |c| {
+            c.map(|x| x.exo.as_ref().map_or(0.0, |e| e.motion.w2))
+        });
         for i in 0..2 {
             let tol = |v: f64| 1e-6 * (1.0 + v.abs());
-            assert!((dr[i] - s[i].knee.r_dot).abs() < tol(s[i].knee.r_dot), "ṙ at {t}");
-            assert!((ddr[i] - s[i].knee.r_ddot).abs() < 1e-5 * (1.0 + s[i].knee.r_ddot.abs()), "r̈ at {t}");
-            assert!((dkx[i] - e[i].motion.v_k.x).abs() < tol(e[i].motion.v_k.x), "K̇x at {t}: {} vs {}", dkx[i], e[i].motion.v_k.x);
-            assert!((dky[i] - e[i].motion.v_k.y).abs() < tol(e[i].motion.v_k.y), "K̇y at {t}");
-            assert!((dphi1[i] - e[i].motion.w1).abs() < tol(e[i].motion.w1), "ω₁ at {t}");
-            assert!((dphi2[i] - e[i].motion.w2).abs() < tol(e[i].motion.w2), "ω₂ at {t}");
-            assert!((dw1[i] - e[i].motion.dw1).abs() < 1e-5 * (1.0 + e[i].motion.dw1.abs()), "ω̇₁ at {t}");
-            assert!((dw2[i] - e[i].motion.dw2).abs() < 1e-5 * (1.0 + e[i].motion.dw2.abs()), "ω̇₂ at {t}");
+            assert!(
+                (dr[i] - s[i].knee.r_dot).abs() < tol(s[i].knee.r_dot),
+                "ṙ at {t}"
+            );
+            assert!(
+                (ddr[i] - s[i].knee.r_ddot).abs() < 1e-5 * (1.0 + s[i].knee.r_ddot.abs()),
+                "r̈ at {t}"
+            );
+            assert!(
+                (dkx[i] - e[i].motion.v_k.x).abs() < tol(e[i].motion.v_k.x),
+                "K̇x at {t}: {} vs {}",
+                dkx[i],
+                e[i].motion.v_k.x
+            );
+            assert!(
+                (dky[i] - e[i].motion.v_k.y).abs() < tol(e[i].motion.v_k.y),
+                "K̇y at {t}"
+            );
+            assert!(
+                (dphi1[i] - e[i].motion.w1).abs() < tol(e[i].motion.w1),
+                "ω₁ at {t}"
+            );
+            assert!(
+                (dphi2[i] - e[i].motion.w2).abs() < tol(e[i].motion.w2),
+                "ω₂ at {t}"
+            );
+            assert!(
+                (dw1[i] - e[i].motion.dw1).abs() < 1e-5 * (1.0 + e[i].motion.dw1.abs()),
+                "ω̇₁ at {t}"
+            );
+            assert!(
+                (dw2[i] - e[i].motion.dw2).abs() < 1e-5 * (1.0 + e[i].motion.dw2.abs()),
+                "ω̇₂ at {t}"
+            );
         }
     }
 }
@@ -173,7 +245,12 @@ fn newton_euler_residuals_vanish_and_a_reduced_solve_agrees() {
     for s in run(&m) {
         for (i, c) in s.cases.iter().enumerate() {
             let Ok(e) = &c.exo else { continue };
-            assert!(e.residual[0] < 1e-9 && e.residual[1] < 1e-9, "residual {:?} at {}", e.residual, s.index);
+            assert!(
+                e.residual[0] < 1e-9 && e.residual[1] < 1e-9,
+                "residual {:?} at {}",
+                e.residual,
+                s.index
+            );
             // Independent solve: eliminate F_A and F_O by the force balances, leaving the two
             // moment balances (about A and about O) as a 2×2 system in F_K.
             let d = &m.dyads[i];
@@ -187,8 +264,16 @@ fn newton_euler_residuals_vanish_and_a_reduced_solve_agrees() {
             let fk = Vector2::new((b1 * ok.x - b2 * ka.x) / det, (b1 * ok.y - b2 * ka.y) / det);
             let fo = r2 + fk;
             let scale = 1.0 + fo.norm();
-            assert!((fk - e.forces.f_k).norm() < 1e-9 * scale, "F_K at {}", s.index);
-            assert!((fo - e.forces.f_o).norm() < 1e-9 * scale, "F_O at {}", s.index);
+            assert!(
+                (fk - e.forces.f_k).norm() < 1e-9 * scale,
+                "F_K at {}",
+                s.index
+            );
+            assert!(
+                (fo - e.forces.f_o).norm() < 1e-9 * scale,
+                "F_O at {}",
+                s.index
+            );
         }
     }
 }
@@ -216,11 +301,21 @@ fn power_of_knee_loads_and_gravity_equals_the_rate_of_kinetic_energy() {
             let c = &s[i];
             let e = c.exo.as_ref().expect("regular");
             let g = m.calf.gravity;
-            let gravity = -g * (m.calf.mass * c.knee.v.y + m.dyads[i].upper.mass * e.motion.v_c1.y + m.dyads[i].lower.mass * e.motion.v_c2.y);
+            let gravity = -g
+                * (m.calf.mass * c.knee.v.y
+                    + m.dyads[i].upper.mass * e.motion.v_c1.y
+                    + m.dyads[i].lower.mass * e.motion.v_c2.y);
             let knee = e.loads.f_r * c.knee.r_dot + e.loads.tau_a * m0.omega;
             let power = knee + gravity;
-            assert!((power - dt_energy).abs() < 1e-6 * (1.0 + power.abs()), "t = {t}, case {i}: {power} vs {dt_energy}");
-            assert!(e.power_residual.abs() < 1e-10, "logged power residual {}", e.power_residual);
+            assert!(
+                (power - dt_energy).abs() < 1e-6 * (1.0 + power.abs()),
+                "t = {t}, case {i}: {power} vs {dt_energy}"
+            );
+            assert!(
+                e.power_residual.abs() < 1e-10,
+                "logged power residual {}",
+                e.power_residual
+            );
         }
     }
 }
@@ -238,21 +333,42 @@ fn pj_loads_grow_like_one_over_sin_theta_and_change_sign_while_bjk_stays_finite(
     // f_r sin θ tends to the same magnitude from both sides, with opposite signs.
     let limits: Vec<(f64, f64)> = [0.3, 0.03, 0.003]
         .iter()
-        .map(|&d: &f64| (f_r(-d, 1) * (-d).to_radians().sin(), f_r(d, 1) * d.to_radians().sin()))
+        .map(|&d: &f64| {
+            (
+                f_r(-d, 1) * (-d).to_radians().sin(),
+                f_r(d, 1) * d.to_radians().sin(),
+            )
+        })
         .collect();
     for w in limits.windows(2) {
-        assert!((w[1].0 - w[0].0).abs() < 0.05 * w[0].0.abs(), "f_r sin θ below 0 converges: {limits:?}");
+        assert!(
+            (w[1].0 - w[0].0).abs() < 0.05 * w[0].0.abs(),
+            "f_r sin θ below 0 converges: {limits:?}"
+        );
     }
     let (below, above) = limits[2];
-    assert!((below - above).abs() < 0.01 * below.abs(), "same limit from both sides: {limits:?}");
-    assert!(f_r(-0.003, 1) > 1e4 && f_r(0.003, 1) < -1e4, "sign change across 0");
+    assert!(
+        (below - above).abs() < 0.01 * below.abs(),
+        "same limit from both sides: {limits:?}"
+    );
+    assert!(
+        f_r(-0.003, 1) > 1e4 && f_r(0.003, 1) < -1e4,
+        "sign change across 0"
+    );
     // Every link force scales with η while the calf's own terms stay finite, so the limit of
     // f_r sin θ doubles when η does.
     let heavy = model(|p| p.exo.eta_kg_per_m = 1.0);
     let t = heavy.profile.time_at((-0.003f64).to_radians());
-    let f_heavy = at(&heavy, &heavy.profile.at(t), near)[1].exo.expect("regular").loads.f_r;
+    let f_heavy = at(&heavy, &heavy.profile.at(t), near)[1]
+        .exo
+        .expect("regular")
+        .loads
+        .f_r;
     let ratio = f_heavy * (-0.003f64).to_radians().sin() / below;
-    assert!((ratio - 2.0).abs() < 0.01, "limit ratio for η = 1 vs 0.5: {ratio}");
+    assert!(
+        (ratio - 2.0).abs() < 0.01,
+        "limit ratio for η = 1 vs 0.5: {ratio}"
+    );
     // BJK stays finite through θ = 0.
     for d in [-0.5, -0.05, -0.005, 0.0, 0.005, 0.05, 0.5] {
         assert!(f_r(d, 0).abs() < 100.0, "BJK f_r at {d}° = {}", f_r(d, 0));
@@ -266,8 +382,16 @@ fn pj_loads_grow_like_one_over_sin_theta_and_change_sign_while_bjk_stays_finite(
 fn singular_samples_are_flagged_not_infinite() {
     let m = model(|_| {});
     let s = run(&m);
-    let flagged: Vec<usize> = s.iter().filter(|x| x.cases[1].exo.is_err()).map(|x| x.index).collect();
-    assert_eq!(flagged, vec![250], "PJ is singular exactly at θ = 0 (t = 0.25 s)");
+    let flagged: Vec<usize> = s
+        .iter()
+        .filter(|x| x.cases[1].exo.is_err())
+        .map(|x| x.index)
+        .collect();
+    assert_eq!(
+        flagged,
+        vec![250],
+        "PJ is singular exactly at θ = 0 (t = 0.25 s)"
+    );
     for x in &s {
         for c in &x.cases {
             if let Ok(e) = &c.exo {
@@ -285,7 +409,8 @@ fn pj_loads_depend_on_r_only_through_the_pin_radius() {
         let c = x.case(KneeCase::Pj);
         let th = x.motion.theta;
         assert!(c.knee.v.dot(&e_r(th)).abs() < 1e-15);
-        let a = -c.knee.r * x.motion.omega.powi(2) * e_r(th) + c.knee.r * x.motion.alpha * e_theta(th);
+        let a =
+            -c.knee.r * x.motion.omega.powi(2) * e_r(th) + c.knee.r * x.motion.alpha * e_theta(th);
         assert!((c.knee.a - a).norm() < 1e-14);
         assert_eq!(m.knees[1].radial(th).dr, 0.0);
     }
@@ -300,13 +425,35 @@ fn unreachable_geometry_is_an_error_naming_posture_and_lengths() {
     p.exo.upper_link_length_m = 0.01;
     match Model::new(p) {
         Err(e @ InputError::Unreachable { .. }) => {
-            let InputError::Unreachable { posture, ao_m, l1_m, l2_m, max_m, .. } = &e else { unreachable!() };
-            assert!(posture.contains("θ = ") && posture.contains("(t = ") && posture.contains("BJK"), "{posture}");
+            let InputError::Unreachable {
+                posture,
+                ao_m,
+                l1_m,
+                l2_m,
+                max_m,
+                ..
+            } = &e
+            else {
+                unreachable!()
+            };
+            assert!(
+                posture.contains("θ = ") && posture.contains("(t = ") && posture.contains("BJK"),
+                "{posture}"
+            );
             assert_eq!(*l1_m, 0.01);
-            let r60 = Model::new(Params::default()).expect("defaults").knees[0].radial(60f64.to_radians()).r;
-            assert!((l2_m - r60).abs() < 1e-12 && *ao_m > *max_m && (*max_m - l1_m - l2_m).abs() < 1e-15);
+            let r60 = Model::new(Params::default()).expect("defaults").knees[0]
+                .radial(60f64.to_radians())
+                .r;
+            assert!(
+                (l2_m - r60).abs() < 1e-12
+                    && *ao_m > *max_m
+                    && (*max_m - l1_m - l2_m).abs() < 1e-15
+            );
             let msg = e.to_string();
-            assert!(msg.contains("L1 = 0.010000 m") && msg.contains("cannot reach"), "{msg}");
+            assert!(
+                msg.contains("L1 = 0.010000 m") && msg.contains("cannot reach"),
+                "{msg}"
+            );
         }
         other => panic!("expected Unreachable, got {other:?}"),
     }
@@ -344,8 +491,15 @@ fn default_loads_match_the_independent_reference_implementation() {
                 let cell = v[col(&format!("{case}_{name}"))];
                 match (cell.parse::<f64>(), ours) {
                     (Ok(r), Some(o)) => {
-                        let tol = if theta.abs() > 1.0 { 1e-3 * r.abs().max(1e-3) } else { 1e-6 * r.abs().max(1.0) };
-                        assert!((o - r).abs() <= tol, "{case} {name} at t = {t}: {o} vs reference {r}");
+                        let tol = if theta.abs() > 1.0 {
+                            1e-3 * r.abs().max(1e-3)
+                        } else {
+                            1e-6 * r.abs().max(1.0)
+                        };
+                        assert!(
+                            (o - r).abs() <= tol,
+                            "{case} {name} at t = {t}: {o} vs reference {r}"
+                        );
                         checked += 1;
                     }
                     (Err(_), None) => {}

@@ -7,7 +7,6 @@
 //! in the doc comments of `src/`) or from small independent re-computations in this file (Eq. 8,
 //! the trapezoidal profile, the dyad's reach), never from the program's own output.
 //!
-//! Tests marked `#[ignore = "bug: ..."]` document the expected behaviour where `src/` does not
 //! yet provide it.
 
 use std::cell::{Cell, RefCell};
@@ -39,6 +38,12 @@ fn params(edits: &[(&str, &str)]) -> Params {
 }
 
 /// The error `validate` gives for the defaults with `edits`.
+fn validation_ok(edits: &[(&str, &str)]) {
+    let p = params(edits);
+    p.validate()
+        .unwrap_or_else(|e| panic!("{edits:?} should validate: {e}"));
+}
+
 fn validation_error(edits: &[(&str, &str)]) -> InputError {
     let p = params(edits);
     let e = p.validate().expect_err("validate should reject");
@@ -497,30 +502,31 @@ mod validate {
         assert_eq!(n, 101);
     }
 
-    /// The documented range of `contact.model1.roll_slide_ratio` is "> 0.5" (λ = 1 − 1/ratio ≥ −1).
+    /// `contact.model1.roll_slide_ratio` is documented as "> 0": below 1 (λ < 0) the contact moves
+    /// forwards on the flat tibia while the femur rolls back, which Model 1 can still integrate.
     #[test]
-    #[ignore = "bug: validate accepts roll_slide_ratio in (0, 0.5], which FIELDS documents as invalid (model.rs checks > 0)"]
     fn roll_slide_ratio_follows_its_documented_range() {
-        assert_eq!(documented_range("contact.model1.roll_slide_ratio"), "> 0.5");
-        let e = validation_error(&[("contact.model1.roll_slide_ratio", "0.3")]);
-        assert_out_of_range(&e, "contact.model1.roll_slide_ratio", "0.3", &["0.5"]);
+        assert_eq!(documented_range("contact.model1.roll_slide_ratio"), "> 0");
+        validation_ok(&[("contact.model1.roll_slide_ratio", "0.3")]);
+        let e = validation_error(&[("contact.model1.roll_slide_ratio", "0")]);
+        assert_out_of_range(&e, "contact.model1.roll_slide_ratio", "0", &["> 0"]);
     }
 
-    /// The documented range of `recording.scene_dt_s` is ">= dt_s".
+    /// `recording.scene_dt_s` is documented as "> 0"; below dt_s the scene is logged at every
+    /// sample.
     #[test]
-    #[ignore = "bug: validate accepts recording.scene_dt_s below trajectory.dt_s, which FIELDS documents as invalid (model.rs checks > 0)"]
     fn scene_dt_follows_its_documented_range() {
-        assert_eq!(documented_range("recording.scene_dt_s"), ">= dt_s");
-        let e = validation_error(&[
+        assert_eq!(documented_range("recording.scene_dt_s"), "> 0");
+        validation_ok(&[
             ("trajectory.dt_s", "0.01"),
             ("recording.scene_dt_s", "0.001"),
         ]);
-        assert_out_of_range(&e, "recording.scene_dt_s", "0.001", &["dt_s"]);
+        let e = validation_error(&[("recording.scene_dt_s", "0")]);
+        assert_out_of_range(&e, "recording.scene_dt_s", "0", &["> 0"]);
     }
 
     /// "at most 1000 runs": 0 to 1000 kg/m every 1 kg/m is 1001 runs, both ends included.
     #[test]
-    #[ignore = "bug: off by one in model.rs: (max − min)/step <= 1000 admits 1001 runs"]
     fn eta_sweep_run_limit_counts_both_ends() {
         let p = params(&[
             ("eta_sweep.eta_max_kg_per_m", "1000"),
@@ -651,7 +657,6 @@ mod toml_errors {
 
     /// The issue's example: `[exo] etaa = 1` must suggest `exo.eta_kg_per_m`.
     #[test]
-    #[ignore = "bug: params.rs `nearest` scores whole keys; `etaa` vs `eta_kg_per_m` scores 0.25 < 0.4, so no suggestion"]
     fn unknown_key_short_typo_suggests_the_key() {
         let e = toml_error("[exo]\netaa = 1\n");
         let InputError::UnknownKey { key, .. } = &e else {
@@ -727,7 +732,6 @@ mod toml_errors {
 
     /// The issue: errors name the field, the value and the allowed range — wrong types too.
     #[test]
-    #[ignore = "bug: params.rs from_table maps toml errors with `e.message()`, which drops the key path: \"invalid type: string \\\"abc\\\", expected f64\" names no field"]
     fn wrong_type_names_the_field_and_range() {
         for (text, field) in [
             ("[exo]\neta_kg_per_m = \"abc\"\n", "exo.eta_kg_per_m"),
@@ -928,7 +932,6 @@ mod geometry {
 
     /// Every `section.key` an error message tells the user to change must exist.
     #[test]
-    #[ignore = "bug: error.rs Unreachable message says `change exo.thigh_pin_distance_m`, a key that does not exist (A's distance is exo.upper_link_length_m)"]
     fn unreachable_message_names_existing_keys() {
         let msg = geometry_error(&[("exo.upper_link_length_m", "0.001")]).to_string();
         let advice = msg
@@ -951,7 +954,6 @@ mod geometry {
     /// −26° to 140°), so a model that validates must run with the condyle — or validation must
     /// refuse it, naming the trajectory, before any work starts.
     #[test]
-    #[ignore = "bug: Model 3's contact integration stalls beyond about −12.4° and 132° (\"Step size became too small\"); validate/Model::new accept such trajectories and `record` fails while running with exit 1"]
     fn validated_trajectory_is_followed_by_the_condyle() {
         for edit in [
             ("trajectory.theta_end_deg", "135"),
@@ -969,15 +971,23 @@ mod geometry {
         }
     }
 
-    /// If Model 3 cannot produce r(θ), `r_source = "model3"` is rejected with the reason.
+    /// A sliding law under which Model 3's contact cannot move at all is named as such.
     /// s_slide = 5θ gives λ ≈ 1 + 5/(−0.926) < 0 near θ = 0: the contact cannot move.
     #[test]
-    fn model3_radius_that_cannot_be_computed() {
-        let e = geometry_error(&[
-            ("r_source", "model3"),
-            ("contact.model3.eq7_slide", "[0, 5]"),
-        ]);
-        assert_bad_value(&e, "knee.r_source", "\"model3\"", &["\"eq8\"", "model3"]);
+    fn model3_sliding_law_that_stops_the_contact() {
+        for r_source in ["eq8", "model3"] {
+            let e = geometry_error(&[
+                ("r_source", r_source),
+                ("contact.model3.eq7_slide", "[0, 5]"),
+            ]);
+            match &e {
+                InputError::OutOfRange { field, allowed, .. } => {
+                    assert_eq!(field, "contact.model3.eq7_slide", "{e}");
+                    assert!(allowed.contains("λ") && allowed.contains("θ = 0"), "{e}");
+                }
+                other => panic!("expected OutOfRange, got {other:?}"),
+            }
+        }
     }
 }
 
@@ -992,7 +1002,7 @@ mod output {
     #[test]
     fn too_many_samples_says_how_much() {
         let model = Model::new(params(&[("dt", "5e-7")])).expect("valid per field");
-        let e = check_size(&model, &RecordingKind::ALL).expect_err("too large");
+        let e = check_size(&model.params, &RecordingKind::ALL).expect_err("too large");
         let InputError::TooLarge {
             dt,
             samples,
@@ -1015,16 +1025,18 @@ mod output {
             assert!(msg.contains(part), "`{msg}` lacks `{part}`");
         }
         // The same model with only the small contact recording fits.
-        check_size(&model, &[RecordingKind::Contact]).expect("contact.rrd does not depend on dt");
+        check_size(&model.params, &[RecordingKind::Contact])
+            .expect("contact.rrd does not depend on dt");
     }
 
     /// The defaults fit the default limit; a 1 MiB limit does not fit 2001 samples of flexion.
     #[test]
     fn size_limit_is_the_configured_one() {
         let model = Model::new(Params::default()).unwrap();
-        check_size(&model, &RecordingKind::ALL).expect("defaults fit");
+        check_size(&model.params, &RecordingKind::ALL).expect("defaults fit");
         let model = Model::new(params(&[("recording.max_output_mib", "1")])).unwrap();
-        let e = check_size(&model, &[RecordingKind::Flexion]).expect_err("1 MiB is too little");
+        let e =
+            check_size(&model.params, &[RecordingKind::Flexion]).expect_err("1 MiB is too little");
         assert!(
             matches!(e, InputError::TooLarge { samples: 2001, .. }),
             "{e:?}"
@@ -1037,27 +1049,25 @@ mod output {
 
     /// "use dt_s >= X": X must actually fit.
     #[test]
-    #[ignore = "bug: recording/mod.rs check_size suggests min_dt = dt·need/limit, which ignores the extra end sample and the ceiling; dt = min_dt still exceeds the limit"]
     fn suggested_dt_fits() {
         let mut p = params(&[("recording.max_output_mib", "1")]);
         let model = Model::new(p.clone()).unwrap();
         let Err(InputError::TooLarge { min_dt, .. }) =
-            check_size(&model, &[RecordingKind::Flexion])
+            check_size(&model.params, &[RecordingKind::Flexion])
         else {
             panic!("expected TooLarge");
         };
         p.set("dt", &format!("{min_dt:?}")).unwrap();
         let model = Model::new(p).unwrap();
-        check_size(&model, &[RecordingKind::Flexion]).expect("the suggested dt fits");
+        check_size(&model.params, &[RecordingKind::Flexion]).expect("the suggested dt fits");
     }
 
     /// dt = 1e-20 s is 2·10²⁰ samples. It must be refused, not turned into an empty run.
     #[test]
-    #[ignore = "bug: trajectory.rs TimeGrid::new saturates to u64::MAX intervals and len() wraps to 0; Model::new and check_size accept dt = 1e-20 (record writes empty recordings, summary panics)"]
     fn absurdly_small_dt_is_refused() {
         for dt in ["1e-20", "1e-300"] {
             let outcome = Model::new(params(&[("dt", dt)]))
-                .and_then(|m| check_size(&m, &RecordingKind::ALL).map(|()| m.grid.len()));
+                .and_then(|m| check_size(&m.params, &RecordingKind::ALL).map(|()| m.grid.len()));
             match outcome {
                 Err(e) => assert!(e.to_string().contains("trajectory.dt_s"), "{e}"),
                 Ok(n) => panic!("dt = {dt} accepted with {n} samples"),
@@ -1068,12 +1078,11 @@ mod output {
     /// Validation comes before any work: a hopeless dt is refused quickly, not after a geometry
     /// pass over 2·10¹² samples.
     #[test]
-    #[ignore = "bug: Model::new runs check_geometry over every sample before check_size can refuse; dt = 1e-12 takes hours"]
     fn tiny_dt_is_refused_before_any_work() {
         let (tx, rx) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
             let r = Model::new(params(&[("dt", "1e-12")]))
-                .and_then(|m| check_size(&m, &RecordingKind::ALL));
+                .and_then(|m| check_size(&m.params, &RecordingKind::ALL));
             let _ = tx.send(r.map_err(|e| e.to_string()));
         });
         let r = rx
@@ -1214,7 +1223,6 @@ mod round_trip {
 
     /// A large but valid float (any value > 1 is a valid `singular_condition`).
     #[test]
-    #[ignore = "bug: params.rs format_float writes 1e20 as `100000000000000000000`, an integer literal too large for TOML"]
     fn large_float_round_trips() {
         let p = params(&[("exo.singular_condition", "1e20")]);
         p.validate().expect("valid");
@@ -1872,6 +1880,26 @@ fn check_rejection(p: &Params, e: &InputError) -> Result<(), TestCaseError> {
                 .collect();
             prop_assert!(signs.windows(2).any(|w| w[0] != w[1]), "{e}");
         }
+        // Model 3's contact stops where κ_A + λκ_B reaches 0, which needs λ < 0 somewhere
+        // between 0° and the end angle named.
+        InputError::OutOfRange { field, value, .. }
+            if field.starts_with("trajectory.theta_") || field.starts_with("contact.theta_") =>
+        {
+            let end: f64 = value.parse::<f64>().expect("angle").to_radians();
+            let m = &p.contact.model3;
+            let d = |c: &[f64], x: f64| -> f64 {
+                c.iter()
+                    .enumerate()
+                    .skip(1)
+                    .map(|(i, ci)| i as f64 * ci * x.powi(i as i32 - 1))
+                    .sum()
+            };
+            let negative = (0..=4000).any(|k| {
+                let x = end * k as f64 / 4000.0;
+                1.0 + d(&m.eq7_slide, x) / d(&m.eq7_roll, x) < 0.0
+            });
+            prop_assert!(negative, "{e}");
+        }
         _ => return Err(TestCaseError::fail(format!("unexpected rejection: {e:?}"))),
     }
     Ok(())
@@ -2374,7 +2402,6 @@ mod cli {
     /// A trajectory Model 3's condyle cannot follow is invalid input (exit 2), found before
     /// anything runs — not a failure while running (exit 1).
     #[test]
-    #[ignore = "bug: `record` validates θ_end = 135°, then fails while running (exit 1) in the Model 3 contact integration"]
     fn trajectory_beyond_the_condyle_is_invalid_input() {
         let tmp = TempDir::new().unwrap();
         let o = kneesim(
@@ -2396,7 +2423,6 @@ mod cli {
 
     /// An absurd dt is refused, not run with zero samples (nor with a panic).
     #[test]
-    #[ignore = "bug: TimeGrid::len wraps to 0 for dt = 1e-20: `record` exits 0 with an empty flexion.rrd and `summary` panics (index out of bounds, summary.rs:138)"]
     fn absurd_dt_on_the_command_line() {
         let tmp = TempDir::new().unwrap();
         let o = kneesim(

@@ -47,45 +47,76 @@ fn flexion_text(dir: &Path) -> String {
     let f = open(dir, "flexion.rrd");
     let series = |e: &str| f.series(e).unwrap_or_else(|err| panic!("{e}: {err}"));
     let theta = series("trajectory/theta");
-    let mut events: Vec<(String, f64)> = (-1..=23).map(|k| (format!("{:>4}°", 5 * k), 0.0)).collect();
+    let mut events: Vec<(String, f64)> =
+        (-1..=23).map(|k| (format!("{:>4}°", 5 * k), 0.0)).collect();
     for (i, (_, t)) in events.iter_mut().enumerate() {
         let deg = 5.0 * (i as f64 - 1.0);
         *t = nearest_theta(&theta, deg).expect("θ").time;
     }
     events.push(("switch 1 (t = 0.5 s)".into(), 0.5));
     events.push(("switch 2 (t = 1.5 s)".into(), 1.5));
-    let before = theta.iter().filter(|r| r.value < 0.0).last().expect("θ < 0");
+    let before = theta.iter().rfind(|r| r.value < 0.0).expect("θ < 0");
     let after = theta.iter().find(|r| r.value > 0.0).expect("θ > 0");
     events.push(("last θ < 0".into(), before.time));
     events.push(("first θ > 0".into(), after.time));
     let mut out = String::new();
     let cases = ["bjk/no_exo", "bjk/exo", "pj/no_exo", "pj/exo"];
     for load in ["f_r", "f_theta", "tau_a"] {
-        let cols: Vec<_> = cases.iter().map(|c| series(&format!("forces/{load}/{c}"))).collect();
-        let _ = writeln!(out, "{load} [{}]  |  t [s]  |  θ [mdeg]  |  {}", if load == "tau_a" { "N·m" } else { "N" }, cases.join("  |  "));
+        let cols: Vec<_> = cases
+            .iter()
+            .map(|c| series(&format!("forces/{load}/{c}")))
+            .collect();
+        let _ = writeln!(
+            out,
+            "{load} [{}]  |  t [s]  |  θ [mdeg]  |  {}",
+            if load == "tau_a" { "N·m" } else { "N" },
+            cases.join("  |  ")
+        );
         for (label, t) in &events {
             let th = nearest_time(&theta, *t).expect("sample");
             let vals: Vec<String> = cols
                 .iter()
-                .map(|c| c.iter().find(|x| (x.time - t).abs() < 1e-7).map_or("missing".into(), |x| r(x.value)))
+                .map(|c| {
+                    c.iter()
+                        .find(|x| (x.time - t).abs() < 1e-7)
+                        .map_or("missing".into(), |x| r(x.value))
+                })
                 .collect();
-            let _ = writeln!(out, "{label:<22} | {:.4} | {:>7} | {}", th.time, th.theta_mdeg, vals.join(" | "));
+            let _ = writeln!(
+                out,
+                "{label:<22} | {:.4} | {:>7} | {}",
+                th.time,
+                th.theta_mdeg,
+                vals.join(" | ")
+            );
         }
         out.push('\n');
     }
     for k in ["bjk", "pj"] {
-        let rr: Vec<_> = ["r", "r_dot", "r_ddot"].iter().map(|q| series(&format!("knee/{k}/{q}"))).collect();
+        let rr: Vec<_> = ["r", "r_dot", "r_ddot"]
+            .iter()
+            .map(|q| series(&format!("knee/{k}/{q}")))
+            .collect();
         let _ = writeln!(out, "{k}: r [mm] | ṙ [mm/s] | r̈ [mm/s²]");
         for (label, t) in events.iter().step_by(2) {
             let vals: Vec<String> = rr
                 .iter()
-                .map(|c| c.iter().find(|x| (x.time - t).abs() < 1e-7).map_or("missing".into(), |x| r(x.value)))
+                .map(|c| {
+                    c.iter()
+                        .find(|x| (x.time - t).abs() < 1e-7)
+                        .map_or("missing".into(), |x| r(x.value))
+                })
                 .collect();
             let _ = writeln!(out, "{label:<22} | {}", vals.join(" | "));
         }
         let cond = series(&format!("exo/{k}/condition"));
         let max = cond.iter().map(|x| x.value).fold(0.0, f64::max);
-        let _ = writeln!(out, "{k}: largest condition number {} over {} non-singular samples\n", r(max), cond.len());
+        let _ = writeln!(
+            out,
+            "{k}: largest condition number {} over {} non-singular samples\n",
+            r(max),
+            cond.len()
+        );
     }
     out
 }
@@ -102,18 +133,44 @@ fn contact_snapshot() {
     for m in 1..=3 {
         let get = |q: &str| f.series(&format!("series/model{m}/{q}")).expect(q);
         let (x, roll, slide) = (get("contact_x"), get("s_roll"), get("s_slide"));
-        let _ = writeln!(out, "model {m}: θ [°] | contact x [mm] | s_roll [mm] | s_slide [mm]");
+        let _ = writeln!(
+            out,
+            "model {m}: θ [°] | contact x [mm] | s_roll [mm] | s_slide [mm]"
+        );
         for row in x.iter().filter(|r| r.theta_mdeg % 5000 == 0) {
-            let at = |s: &[kneesim::SeriesRow]| s.iter().find(|v| v.theta_mdeg == row.theta_mdeg).map_or("missing".into(), |v| r(v.value));
-            let _ = writeln!(out, "{:>6} | {} | {} | {}", row.theta_mdeg / 1000, r(row.value), at(&roll), at(&slide));
+            let at = |s: &[kneesim::SeriesRow]| {
+                s.iter()
+                    .find(|v| v.theta_mdeg == row.theta_mdeg)
+                    .map_or("missing".into(), |v| r(v.value))
+            };
+            let _ = writeln!(
+                out,
+                "{:>6} | {} | {} | {}",
+                row.theta_mdeg / 1000,
+                r(row.value),
+                at(&roll),
+                at(&slide)
+            );
         }
         out.push('\n');
     }
-    let (d, e) = (f.series("series/r/derived").expect("derived"), f.series("series/r/eq8").expect("eq8"));
+    let (d, e) = (
+        f.series("series/r/derived").expect("derived"),
+        f.series("series/r/eq8").expect("eq8"),
+    );
     let _ = writeln!(out, "θ [°] | r derived from Model 3 [mm] | r Eq. 8 [mm]");
     for row in d.iter().filter(|r| r.theta_mdeg % 5000 == 0) {
-        let eq8 = e.iter().find(|v| v.theta_mdeg == row.theta_mdeg).expect("same grid");
-        let _ = writeln!(out, "{:>6} | {} | {}", row.theta_mdeg / 1000, r(row.value), r(eq8.value));
+        let eq8 = e
+            .iter()
+            .find(|v| v.theta_mdeg == row.theta_mdeg)
+            .expect("same grid");
+        let _ = writeln!(
+            out,
+            "{:>6} | {} | {}",
+            row.theta_mdeg / 1000,
+            r(row.value),
+            r(eq8.value)
+        );
     }
     insta::assert_snapshot!("contact", out);
 }
@@ -122,17 +179,32 @@ fn contact_snapshot() {
 fn eta_sweep_snapshot() {
     let f = open(default_dir(), "eta_sweep.rrd");
     let mut out = String::new();
-    let quantities = ["f_r_before_zero", "f_r_after_zero", "peak_abs_f_r", "peak_abs_f_theta", "peak_abs_tau_a", "max_condition", "singular_samples"];
+    let quantities = [
+        "f_r_before_zero",
+        "f_r_after_zero",
+        "peak_abs_f_r",
+        "peak_abs_f_theta",
+        "peak_abs_tau_a",
+        "max_condition",
+        "singular_samples",
+    ];
     for k in ["bjk", "pj"] {
         let cols: Vec<Vec<(i64, f64)>> = quantities
             .iter()
-            .map(|q| f.series_on(&format!("eta_sweep/summary/{k}/{q}"), "eta_g_per_m").expect(q))
+            .map(|q| {
+                f.series_on(&format!("eta_sweep/summary/{k}/{q}"), "eta_g_per_m")
+                    .expect(q)
+            })
             .collect();
         let _ = writeln!(out, "{k}: η [g/m] | {}", quantities.join(" | "));
         for (eta, _) in &cols[2] {
             let vals: Vec<String> = cols
                 .iter()
-                .map(|c| c.iter().find(|(e, _)| e == eta).map_or("missing".into(), |(_, v)| r(*v)))
+                .map(|c| {
+                    c.iter()
+                        .find(|(e, _)| e == eta)
+                        .map_or("missing".into(), |(_, v)| r(*v))
+                })
                 .collect();
             let _ = writeln!(out, "{eta:>5} | {}", vals.join(" | "));
         }
@@ -151,7 +223,16 @@ fn schema_snapshot() {
         for (entity, (components, timelines)) in f.schema() {
             let comps: Vec<&str> = components.iter().map(String::as_str).collect();
             let tls: Vec<&str> = timelines.iter().map(String::as_str).collect();
-            let _ = writeln!(out, "  {entity} [{}] on {}", comps.join(", "), if tls.is_empty() { "static".into() } else { tls.join(", ") });
+            let _ = writeln!(
+                out,
+                "  {entity} [{}] on {}",
+                comps.join(", "),
+                if tls.is_empty() {
+                    "static".into()
+                } else {
+                    tls.join(", ")
+                }
+            );
         }
         out.push('\n');
     }
@@ -166,7 +247,12 @@ fn the_declared_schema_matches_the_files() {
         let f = open(default_dir(), kind.file_name());
         let present = f.entities();
         for e in kneesim::recording::schema(kind, &model) {
-            assert!(present.contains(&e.path), "{} lacks {}", kind.file_name(), e.path);
+            assert!(
+                present.contains(&e.path),
+                "{} lacks {}",
+                kind.file_name(),
+                e.path
+            );
         }
     }
 }
@@ -179,7 +265,11 @@ fn no_recording_holds_nan_or_infinity() {
         for (entity, (components, timelines)) in f.schema() {
             if components.contains("Scalars:scalars") && timelines.contains("time") {
                 for row in f.series(&entity).expect("series") {
-                    assert!(row.value.is_finite() && row.time.is_finite(), "{name}: {entity} at t = {}", row.time);
+                    assert!(
+                        row.value.is_finite() && row.time.is_finite(),
+                        "{name}: {entity} at t = {}",
+                        row.time
+                    );
                     n += 1;
                 }
             }
@@ -190,9 +280,14 @@ fn no_recording_holds_nan_or_infinity() {
 
 /// The committed snapshot's body (without insta's header).
 fn committed(name: &str) -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/snapshots/snapshots__{name}.snap"));
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("tests/snapshots/snapshots__{name}.snap"));
     let text = std::fs::read_to_string(&path).expect("committed snapshot");
-    text.splitn(3, "---").nth(2).expect("insta header").trim().to_owned()
+    text.splitn(3, "---")
+        .nth(2)
+        .expect("insta header")
+        .trim()
+        .to_owned()
 }
 
 #[test]
@@ -202,7 +297,19 @@ fn a_one_percent_change_of_the_calf_mass_fails_the_flexion_snapshot() {
     let dir = tempfile::tempdir().expect("temp dir");
     record(p, dir.path());
     let (changed, reference) = (flexion_text(dir.path()), committed("flexion"));
-    assert_eq!(flexion_text(default_dir()).trim(), reference, "the defaults reproduce the committed snapshot");
-    let differing = changed.trim().lines().zip(reference.lines()).filter(|(a, b)| a != b).count();
-    assert!(differing > 50, "only {differing} snapshot lines change with 1 % more calf mass");
+    assert_eq!(
+        flexion_text(default_dir()).trim(),
+        reference,
+        "the defaults reproduce the committed snapshot"
+    );
+    let differing = changed
+        .trim()
+        .lines()
+        .zip(reference.lines())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        differing > 50,
+        "only {differing} snapshot lines change with 1 % more calf mass"
+    );
 }

@@ -14,8 +14,8 @@ pub mod profile;
 
 use std::f64::consts::FRAC_PI_2;
 
-use nalgebra::{Matrix2, Vector2, Vector4};
 use differential_equations::prelude::{ExplicitRungeKutta, IVP, ODE};
+use nalgebra::{Matrix2, Vector2, Vector4};
 
 use crate::knee::{Polynomial, RadialProfile};
 use crate::params::ContactParams;
@@ -169,7 +169,9 @@ fn perp(v: Vector2<f64>) -> Vector2<f64> {
 /// Errors of the integration (a law that stops the contact, or a failed step).
 #[derive(Debug, thiserror::Error)]
 pub enum ContactError {
-    #[error("{model}: the sliding law gives κ_A + λκ_B = {value:.3e} ≤ 0 at θ = {theta_deg:.3}°: the contact cannot move")]
+    #[error(
+        "{model}: the sliding law gives κ_A + λκ_B = {value:.3e} ≤ 0 at θ = {theta_deg:.3}°: the contact cannot move"
+    )]
     Degenerate {
         model: String,
         theta_deg: f64,
@@ -275,7 +277,13 @@ impl ContactModel {
             .map_err(|e| ContactError::Integration {
                 model: self.name.clone(),
                 theta_deg: theta.to_degrees(),
-                reason: format!("{e:?}"),
+                reason: match format!("{e:?}") {
+                    m if m.contains("Step size") => {
+                        "the step size collapsed: the sliding law stops the contact (κ_A + λκ_B → 0) on the way"
+                            .to_owned()
+                    }
+                    m => m,
+                },
             })?;
         let y = *solution.y.last().unwrap_or(&y0);
         let state = ContactState {
@@ -364,7 +372,8 @@ impl ContactModel {
         let dtb = -lambda * g * kb * nb;
         let dc = lambda * g * tb;
         let dx = perp(x - c) + (lambda - 1.0) * g * tb;
-        let ddx = perp(dx - dc) + (dlambda * g + (lambda - 1.0) * dg) * tb + (lambda - 1.0) * g * dtb;
+        let ddx =
+            perp(dx - dc) + (dlambda * g + (lambda - 1.0) * dg) * tb + (lambda - 1.0) * g * dtb;
         (x, dx, ddx)
     }
 
@@ -394,7 +403,13 @@ impl ContactModel {
 
     /// The same motion in a mirror x → 2·x0 − x: profiles mirrored, θ → −θ.
     pub fn mirrored(&self, x0: f64) -> Self {
-        let flip_u = |p: &Profile, u: f64| if p.is_angular() { std::f64::consts::PI - u } else { -u };
+        let flip_u = |p: &Profile, u: f64| {
+            if p.is_angular() {
+                std::f64::consts::PI - u
+            } else {
+                -u
+            }
+        };
         Self {
             name: format!("{} (mirrored)", self.name),
             femur: self.femur.mirrored(x0),
@@ -498,7 +513,9 @@ pub fn model3(p: &ContactParams) -> ContactModel {
 
 /// The contact scenario's angle grid: θ_min..θ_max every step, both ends included [rad].
 pub fn theta_grid(p: &ContactParams) -> Vec<f64> {
-    let n = ((p.theta_max_deg - p.theta_min_deg) / p.step_deg - 1e-9).ceil().max(1.0) as usize;
+    let n = ((p.theta_max_deg - p.theta_min_deg) / p.step_deg - 1e-9)
+        .ceil()
+        .max(1.0) as usize;
     (0..=n)
         .map(|i| {
             (p.theta_min_deg + (p.theta_max_deg - p.theta_min_deg) * i as f64 / n as f64)
@@ -512,5 +529,7 @@ pub fn snapshot_angles(p: &ContactParams) -> Vec<f64> {
     let step = p.snapshot_every_deg;
     let first = (p.theta_min_deg / step).ceil() as i64;
     let last = (p.theta_max_deg / step).floor() as i64;
-    (first..=last).map(|k| (k as f64 * step).to_radians()).collect()
+    (first..=last)
+        .map(|k| (k as f64 * step).to_radians())
+        .collect()
 }

@@ -69,7 +69,11 @@ pub enum Profile {
     /// A circle; u = φ.
     Circle { centre: Vector2<f64>, radius: f64 },
     /// An axis-aligned ellipse with semi-axes a (along x) and b (along y); u = φ.
-    Ellipse { centre: Vector2<f64>, a: f64, b: f64 },
+    Ellipse {
+        centre: Vector2<f64>,
+        a: f64,
+        b: f64,
+    },
     /// A tangent-continuous chain of circular arcs; u = φ.
     ArcChain(ArcChain),
 }
@@ -283,11 +287,7 @@ mod tests {
     #[test]
     fn arc_chain_is_continuous_with_a_common_tangent() {
         let s = -PI / 2.0 - 20f64.to_radians();
-        let chain = ArcChain::new(
-            Vector2::new(0.0, 0.0),
-            -PI,
-            &[(21.0, s), (32.0, 0.0)],
-        );
+        let chain = ArcChain::new(Vector2::new(0.0, 0.0), -PI, &[(21.0, s), (32.0, 0.0)]);
         let p = Profile::ArcChain(chain);
         let (left, right) = (p.point(s - 1e-12), p.point(s + 1e-12));
         assert!((left - right).norm() < 1e-9);

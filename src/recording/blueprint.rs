@@ -188,11 +188,8 @@ impl Writer<'_> {
                     .iter()
                     .map(|c| self.log(c))
                     .collect::<Result<_, _>>()?;
-                let mut arch = bp::ContainerBlueprint::new(*kind).with_contents(
-                    paths
-                        .iter()
-                        .map(|p| IncludedContent(p.as_str().into())),
-                );
+                let mut arch = bp::ContainerBlueprint::new(*kind)
+                    .with_contents(paths.iter().map(|p| IncludedContent(p.as_str().into())));
                 if let Some(n) = name {
                     arch = arch.with_display_name(n.as_str());
                 }
@@ -222,7 +219,9 @@ impl Writer<'_> {
                 let path = format!("view/{id}");
                 self.rec.log(
                     format!("{path}/ViewContents"),
-                    &bp::ViewContents::new(contents.iter().map(|q| QueryExpression(q.as_str().into()))),
+                    &bp::ViewContents::new(
+                        contents.iter().map(|q| QueryExpression(q.as_str().into())),
+                    ),
                 )?;
                 self.rec.log(
                     path.as_str(),
@@ -231,7 +230,11 @@ impl Writer<'_> {
                         .with_space_origin(origin.as_str()),
                 )?;
                 if let Some([lo, hi]) = y_range {
-                    self.log_property(&path, "ScalarAxis", &bp::ScalarAxis::new().with_range([*lo, *hi]))?;
+                    self.log_property(
+                        &path,
+                        "ScalarAxis",
+                        &bp::ScalarAxis::new().with_range([*lo, *hi]),
+                    )?;
                 }
                 if let Some([x0, x1, y0, y1]) = bounds {
                     let range = rerun::datatypes::Range2D {
@@ -241,7 +244,9 @@ impl Writer<'_> {
                     self.log_property(
                         &path,
                         "VisualBounds2D",
-                        &bp::VisualBounds2D::new(rerun::blueprint::components::VisualBounds2D(range)),
+                        &bp::VisualBounds2D::new(rerun::blueprint::components::VisualBounds2D(
+                            range,
+                        )),
                     )?;
                 }
                 Ok(path)
@@ -249,13 +254,24 @@ impl Writer<'_> {
         }
     }
 
-    fn log_property(&self, view: &str, name: &str, arch: &dyn AsComponents) -> rerun::RecordingStreamResult<()> {
+    fn log_property(
+        &self,
+        view: &str,
+        name: &str,
+        arch: &dyn AsComponents,
+    ) -> rerun::RecordingStreamResult<()> {
         self.rec.log(format!("{view}/{name}"), arch)
     }
 }
 
 /// Sends `root` as the recording's blueprint, with `timeline` selected in the time panel.
-pub fn send(rec: &RecordingStream, app_id: &'static str, tag: u64, root: &Node, timeline: &str) -> anyhow::Result<()> {
+pub fn send(
+    rec: &RecordingStream,
+    app_id: &'static str,
+    tag: u64,
+    root: &Node,
+    timeline: &str,
+) -> anyhow::Result<()> {
     let blueprint_id = format!("kneesim-blueprint-{tag:x}");
     let (bp_rec, storage) = RecordingStreamBuilder::new(app_id)
         .recording_id(blueprint_id.as_str())
@@ -285,8 +301,14 @@ pub fn send(rec: &RecordingStream, app_id: &'static str, tag: u64, root: &Node, 
             .with_state(PanelState::Collapsed)
             .with_timeline(TimelineName(timeline.into())),
     )?;
-    bp_rec.log("blueprint_panel", &bp::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
-    bp_rec.log("selection_panel", &bp::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+    bp_rec.log(
+        "blueprint_panel",
+        &bp::PanelBlueprint::new().with_state(PanelState::Collapsed),
+    )?;
+    bp_rec.log(
+        "selection_panel",
+        &bp::PanelBlueprint::new().with_state(PanelState::Collapsed),
+    )?;
     bp_rec.flush_blocking()?;
     let msgs = storage.take();
     let store_id = msgs

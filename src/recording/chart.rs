@@ -49,21 +49,35 @@ pub fn log_chart(
         .flat_map(|s| s.points.iter().copied())
         .filter(|(x, y)| x.is_finite() && y.is_finite())
         .collect();
-    let (mut x0, mut x1) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let (mut y0, mut y1) = all.iter().fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    if !(x1 > x0) {
+    let (mut x0, mut x1) = all
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
+    let (mut y0, mut y1) = all
+        .iter()
+        .fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    if x1.is_nan() || x1 <= x0 {
         x0 -= 0.5;
         x1 += 0.5;
     }
-    if !(y1 > y0) {
+    if y1 <= y0 {
         y0 -= 1.0;
         y1 += 1.0;
     }
     let pad = 0.08 * (y1 - y0);
     let (y0, y1) = (y0 - pad, y1 + pad);
-    let map = |x: f64, y: f64| [((x - x0) / (x1 - x0) * W) as f32, ((y - y0) / (y1 - y0) * H) as f32];
+    let map = |x: f64, y: f64| {
+        [
+            ((x - x0) / (x1 - x0) * W) as f32,
+            ((y - y0) / (y1 - y0) * H) as f32,
+        ]
+    };
     // Axes, the zero line and ticks.
-    let mut lines = vec![vec![map(x0, y0), map(x1, y0)], vec![map(x0, y0), map(x0, y1)]];
+    let mut lines = vec![
+        vec![map(x0, y0), map(x1, y0)],
+        vec![map(x0, y0), map(x0, y1)],
+    ];
     if y0 < 0.0 && y1 > 0.0 {
         lines.push(vec![map(x0, 0.0), map(x1, 0.0)]);
     }
@@ -93,7 +107,9 @@ pub fn log_chart(
     tick_labels.push(y_label.to_owned());
     rec.log_static(
         format!("{root}/axes"),
-        &rerun::LineStrips2D::new(lines).with_colors([rerun::Color::from_rgb(150, 150, 150)]).with_radii([0.15]),
+        &rerun::LineStrips2D::new(lines)
+            .with_colors([rerun::Color::from_rgb(150, 150, 150)])
+            .with_radii([0.15]),
     )?;
     rec.log_static(
         format!("{root}/ticks"),
@@ -103,17 +119,28 @@ pub fn log_chart(
             .with_colors([rerun::Color::from_rgb(200, 200, 200)]),
     )?;
     for (i, s) in series.iter().enumerate() {
-        let pts: Vec<[f32; 2]> = s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|&(x, y)| map(x, y)).collect();
+        let pts: Vec<[f32; 2]> = s
+            .points
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .map(|&(x, y)| map(x, y))
+            .collect();
         let path = format!("{root}/series/{i}");
         if s.markers {
             rec.log_static(
                 path,
-                &rerun::Points2D::new(pts).with_colors([colour(s.colour)]).with_radii([1.2]).with_labels(vec![s.name.clone(); s.points.len()]),
+                &rerun::Points2D::new(pts)
+                    .with_colors([colour(s.colour)])
+                    .with_radii([1.2])
+                    .with_labels(vec![s.name.clone(); s.points.len()]),
             )?;
         } else {
             rec.log_static(
                 path,
-                &rerun::LineStrips2D::new([pts]).with_colors([colour(s.colour)]).with_radii([0.35]).with_labels([s.name.as_str()]),
+                &rerun::LineStrips2D::new([pts])
+                    .with_colors([colour(s.colour)])
+                    .with_radii([0.35])
+                    .with_labels([s.name.as_str()]),
             )?;
         }
     }

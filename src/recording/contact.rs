@@ -16,17 +16,28 @@ const MODEL_SERIES: [(&str, &str, &str, Get); 9] = [
     ("s_slide", "mm", "s_slide", |s, _| Some(s.s_slide())),
     ("v_roll", "mm/s", "v_roll", |s, w| Some(s.v_roll(w))),
     ("v_slide", "mm/s", "v_slide", |s, w| Some(s.v_slide(w))),
-    ("roll_slide_ratio", "1", "v_roll/v_slide", |s, _| s.roll_slide_ratio()),
+    ("roll_slide_ratio", "1", "v_roll/v_slide", |s, _| {
+        s.roll_slide_ratio()
+    }),
     ("rho_a", "mm", "ρ_A", |s, _| Some(s.rho_femur)),
     ("s_roll_norm", "1", "s_roll/r_maj", |s, _| Some(s.s_roll())),
-    ("s_slide_norm", "1", "s_slide/r_maj", |s, _| Some(s.s_slide())),
+    ("s_slide_norm", "1", "s_slide/r_maj", |s, _| {
+        Some(s.s_slide())
+    }),
 ];
 
 /// The file's entities.
 pub fn schema() -> Vec<SchemaEntry> {
     let mut v = Vec::new();
     for m in 1..=3 {
-        for part in ["tibia", "femur", "contact", "initial_contact", "osculating", "snapshots"] {
+        for part in [
+            "tibia",
+            "femur",
+            "contact",
+            "initial_contact",
+            "osculating",
+            "snapshots",
+        ] {
             let arch = match part {
                 "contact" | "initial_contact" => "Points2D",
                 "osculating" => "Ellipses2D",
@@ -68,7 +79,9 @@ fn log_model(
         let c = s.contact + s.rho_femur * model.tibia.normal(s.state.u_tibia);
         [c.x as f32, c.y as f32]
     });
-    let radii = samples.iter().map(|s| [s.rho_femur as f32, s.rho_femur as f32]);
+    let radii = samples
+        .iter()
+        .map(|s| [s.rho_femur as f32, s.rho_femur as f32]);
     send_rows(
         rec,
         &format!("{root}/osculating"),
@@ -87,8 +100,15 @@ fn log_model(
     let label = format!("Model {}", i + 1);
     for (name, _, display, get) in MODEL_SERIES {
         let path = format!("series/model{}/{name}", i + 1);
-        let scale = if name.ends_with("_norm") { 1.0 / model.norm_length } else { 1.0 };
-        let values: Vec<Option<f64>> = samples.iter().map(|s| get(s, omega).map(|v| v * scale)).collect();
+        let scale = if name.ends_with("_norm") {
+            1.0 / model.norm_length
+        } else {
+            1.0
+        };
+        let values: Vec<Option<f64>> = samples
+            .iter()
+            .map(|s| get(s, omega).map(|v| v * scale))
+            .collect();
         let (c, w) = match name {
             "s_roll" | "v_roll" | "s_roll_norm" if i == 2 => (style::ROLL, 2.0),
             "s_slide" | "v_slide" | "s_slide_norm" if i == 2 => (style::SLIDE, 2.0),
@@ -103,7 +123,11 @@ fn log_model(
 /// Writes the contact recording.
 pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<()> {
     let rec = out.rec;
-    super::log_parameters(rec, model, "contact.rrd, contact kinematics of Models 1-3 (Sec. 3.1)")?;
+    super::log_parameters(
+        rec,
+        model,
+        "contact.rrd, contact kinematics of Models 1-3 (Sec. 3.1)",
+    )?;
     let p = &model.params.contact;
     let grid = contact::theta_grid(p);
     let tl = Timelines::from_samples(
@@ -120,14 +144,32 @@ pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<()> {
     }
     // The paper's Eq. 7 fits next to Model 3's integration (our sign: s_roll > 0 in flexion).
     let r_maj = p.model3.femur_major_mm;
-    let (roll7, slide7) = (Polynomial::new(p.model3.eq7_roll.clone()), Polynomial::new(p.model3.eq7_slide.clone()));
+    let (roll7, slide7) = (
+        Polynomial::new(p.model3.eq7_roll.clone()),
+        Polynomial::new(p.model3.eq7_slide.clone()),
+    );
     let eq7 = [
-        ("series/model3/s_roll_eq7", "Eq. 7a s_roll", style::ROLL, -1.0, &roll7),
-        ("series/model3/s_slide_eq7", "Eq. 7b s_slide", style::SLIDE, 1.0, &slide7),
+        (
+            "series/model3/s_roll_eq7",
+            "Eq. 7a s_roll",
+            style::ROLL,
+            -1.0,
+            &roll7,
+        ),
+        (
+            "series/model3/s_slide_eq7",
+            "Eq. 7b s_slide",
+            style::SLIDE,
+            1.0,
+            &slide7,
+        ),
     ];
     for (path, name, c, sign, poly) in eq7 {
         style_series(rec, path, name, c, 1.0)?;
-        let v: Vec<Option<f64>> = grid.iter().map(|t| Some(sign * r_maj * poly.value(*t))).collect();
+        let v: Vec<Option<f64>> = grid
+            .iter()
+            .map(|t| Some(sign * r_maj * poly.value(*t)))
+            .collect();
         out.series(path, &tl, &v)?;
     }
     let eq8 = Polynomial::new(model.params.knee.eq8_mm.clone());
@@ -135,15 +177,31 @@ pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<()> {
         .iter()
         .map(|s| models[2].derived_radial(&s.state).map(|r| r.r))
         .collect();
-    style_series(rec, "series/r/derived", "r derived from Model 3", style::case_colour(crate::KneeCase::Bjk, true), 2.5)?;
+    style_series(
+        rec,
+        "series/r/derived",
+        "r derived from Model 3",
+        style::case_colour(crate::KneeCase::Bjk, true),
+        2.5,
+    )?;
     out.series("series/r/derived", &tl, &derived)?;
     style_series(rec, "series/r/eq8", "r Eq. 8", style::TRAJECTORY, 1.5)?;
-    out.series("series/r/eq8", &tl, &grid.iter().map(|t| Some(eq8.value(*t))).collect::<Vec<_>>())?;
+    out.series(
+        "series/r/eq8",
+        &tl,
+        &grid.iter().map(|t| Some(eq8.value(*t))).collect::<Vec<_>>(),
+    )?;
     let mut ratios: Vec<f64> = runs
         .iter()
         .flat_map(|r| r.iter().filter_map(|s| s.roll_slide_ratio()))
         .collect();
-    bp::send(rec, super::APP_ID, 0x02, &layout(model, robust_range(&mut ratios)), "time")
+    bp::send(
+        rec,
+        super::APP_ID,
+        0x02,
+        &layout(model, robust_range(&mut ratios)),
+        "time",
+    )
 }
 
 fn layout(model: &Model, ratio_range: [f64; 2]) -> Node {
@@ -154,7 +212,9 @@ fn layout(model: &Model, ratio_range: [f64; 2]) -> Node {
             .contents(&[&format!("$origin/model{i}/**")])
             .bounds_y_up(bounds)
     };
-    let all = |name: &str| -> Vec<String> { (1..=3).map(|m| format!("series/model{m}/{name}")).collect() };
+    let all = |name: &str| -> Vec<String> {
+        (1..=3).map(|m| format!("series/model{m}/{name}")).collect()
+    };
     let ts = |title: &str, paths: Vec<String>| {
         let refs: Vec<&str> = paths.iter().map(String::as_str).collect();
         bp::time_series(title, &refs)
@@ -163,20 +223,47 @@ fn layout(model: &Model, ratio_range: [f64; 2]) -> Node {
         bp::horizontal(vec![
             scene(1, "Model 1: two circles on a flat tibia"),
             scene(2, "Model 2: ellipse rolling on a flat tibia"),
-            scene(3, "Model 3: ellipse on ellipse, rolling and sliding (Fig. 4a)"),
+            scene(
+                3,
+                "Model 3: ellipse on ellipse, rolling and sliding (Fig. 4a)",
+            ),
         ]),
         bp::tabs(vec![
             bp::horizontal(vec![
-                ts("Fig. 3: contact position from the IPTC [mm]", all("contact_x")),
-                ts("Fig. 4b: Model 3 s_roll/r_maj, s_slide/r_maj", vec!["series/model3/s_roll_norm".into(), "series/model3/s_slide_norm".into()]),
-                ts("Fig. 4c: Model 3 v_roll, v_slide [mm/s]", vec!["series/model3/v_roll".into(), "series/model3/v_slide".into()]),
-                ts("r(θ): derived from Model 3 vs Eq. 8 [mm]", vec!["series/r/derived".into(), "series/r/eq8".into()]),
+                ts(
+                    "Fig. 3: contact position from the IPTC [mm]",
+                    all("contact_x"),
+                ),
+                ts(
+                    "Fig. 4b: Model 3 s_roll/r_maj, s_slide/r_maj",
+                    vec![
+                        "series/model3/s_roll_norm".into(),
+                        "series/model3/s_slide_norm".into(),
+                    ],
+                ),
+                ts(
+                    "Fig. 4c: Model 3 v_roll, v_slide [mm/s]",
+                    vec![
+                        "series/model3/v_roll".into(),
+                        "series/model3/v_slide".into(),
+                    ],
+                ),
+                ts(
+                    "r(θ): derived from Model 3 vs Eq. 8 [mm]",
+                    vec!["series/r/derived".into(), "series/r/eq8".into()],
+                ),
             ])
             .named("Figs. 3-4 and r(θ)"),
             bp::horizontal(vec![
                 ts("v_roll/v_slide", all("roll_slide_ratio")).y_range_from(ratio_range),
-                ts("s_roll [mm]", [all("s_roll"), vec!["series/model3/s_roll_eq7".into()]].concat()),
-                ts("s_slide [mm]", [all("s_slide"), vec!["series/model3/s_slide_eq7".into()]].concat()),
+                ts(
+                    "s_roll [mm]",
+                    [all("s_roll"), vec!["series/model3/s_roll_eq7".into()]].concat(),
+                ),
+                ts(
+                    "s_slide [mm]",
+                    [all("s_slide"), vec!["series/model3/s_slide_eq7".into()]].concat(),
+                ),
                 ts("ρ_A [mm]", all("rho_a")),
                 bp::text("parameters", "parameters"),
             ])

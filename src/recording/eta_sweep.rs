@@ -44,14 +44,26 @@ pub fn schema(etas: &[f64]) -> Vec<SchemaEntry> {
     for (load, unit) in LOADS {
         for c in KneeCase::ALL {
             for e in etas {
-                v.push(entry(format!("eta_sweep/curves/{load}/{}/{}", c.key(), eta_key(*e)), "Scalars", unit));
+                v.push(entry(
+                    format!("eta_sweep/curves/{load}/{}/{}", c.key(), eta_key(*e)),
+                    "Scalars",
+                    unit,
+                ));
             }
-            v.push(entry(format!("eta_sweep/curves/{load}/{}/no_exo", c.key()), "Scalars", unit));
+            v.push(entry(
+                format!("eta_sweep/curves/{load}/{}/no_exo", c.key()),
+                "Scalars",
+                unit,
+            ));
         }
     }
     for c in KneeCase::ALL {
         for (name, unit, _) in SUMMARY {
-            v.push(entry(format!("eta_sweep/summary/{}/{name}", c.key()), "Scalars", unit));
+            v.push(entry(
+                format!("eta_sweep/summary/{}/{name}", c.key()),
+                "Scalars",
+                unit,
+            ));
         }
     }
     v.push(entry("parameters", "TextDocument", "TOML"));
@@ -66,17 +78,28 @@ fn shade(c: style::Rgb, t: f64) -> style::Rgb {
 /// Writes the η-sweep recording from the runs (in η order).
 pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Result<()> {
     let rec = out.rec;
-    super::log_parameters(rec, model, "eta_sweep.rrd, the flexion for a range of η (Sec. 3.2, obs. 3)")?;
+    super::log_parameters(
+        rec,
+        model,
+        "eta_sweep.rrd, the flexion for a range of η (Sec. 3.2, obs. 3)",
+    )?;
     let etas: Vec<f64> = runs.iter().map(|r| r.point.assignments[0].1).collect();
     let n = runs.len().max(2) as f64 - 1.0;
     for (k, run) in runs.iter().enumerate() {
         let curves = run.curves.as_ref().expect("the η sweep keeps curves");
-        let tl = Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
+        let tl =
+            Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
         for (j, (load, _)) in LOADS.iter().enumerate() {
             for c in KneeCase::ALL {
                 let path = format!("eta_sweep/curves/{load}/{}/{}", c.key(), eta_key(etas[k]));
                 let name = format!("{} η = {:.2}", c.label(), etas[k]);
-                style_series(rec, &path, &name, shade(style::case_colour(c, true), k as f64 / n), 1.5)?;
+                style_series(
+                    rec,
+                    &path,
+                    &name,
+                    shade(style::case_colour(c, true), k as f64 / n),
+                    1.5,
+                )?;
                 out.series(&path, &tl, &curves.loads[c as usize][j])?;
             }
         }
@@ -91,15 +114,34 @@ pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Res
                 let l = s.case(c).no_exo;
                 [l.f_r, l.f_theta, l.tau_a][j]
             };
-            style_series(rec, &path, &style::case_name(c, false), style::case_colour(c, false), 2.5)?;
-            out.series(&path, &tl, &reference.iter().map(|s| Some(get(s))).collect::<Vec<_>>())?;
+            style_series(
+                rec,
+                &path,
+                &style::case_name(c, false),
+                style::case_colour(c, false),
+                2.5,
+            )?;
+            out.series(
+                &path,
+                &tl,
+                &reference.iter().map(|s| Some(get(s))).collect::<Vec<_>>(),
+            )?;
         }
     }
     for c in KneeCase::ALL {
         for (name, _, get) in SUMMARY {
             let path = format!("eta_sweep/summary/{}/{name}", c.key());
-            style_series(rec, &path, &format!("{} {name}", c.label()), style::case_colour(c, true), 2.0)?;
-            let values: Vec<Option<f64>> = runs.iter().map(|r| get(&r.summary.cases[c as usize])).collect();
+            style_series(
+                rec,
+                &path,
+                &format!("{} {name}", c.label()),
+                style::case_colour(c, true),
+                2.0,
+            )?;
+            let values: Vec<Option<f64>> = runs
+                .iter()
+                .map(|r| get(&r.summary.cases[c as usize]))
+                .collect();
             out.series_vs_eta(&path, &etas, &values)?;
         }
     }
@@ -115,8 +157,18 @@ pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Res
     for c in KneeCase::ALL {
         let col = style::case_colour(c, true);
         let mut series = vec![
-            ChartSeries { name: format!("{} f_r at 0⁻", c.label()), colour: col, points: pts(c, SUMMARY[0].2), markers: false },
-            ChartSeries { name: format!("{} f_r at 0⁺", c.label()), colour: shade(col, 0.3), points: pts(c, SUMMARY[1].2), markers: false },
+            ChartSeries {
+                name: format!("{} f_r at 0⁻", c.label()),
+                colour: col,
+                points: pts(c, SUMMARY[0].2),
+                markers: false,
+            },
+            ChartSeries {
+                name: format!("{} f_r at 0⁺", c.label()),
+                colour: shade(col, 0.3),
+                points: pts(c, SUMMARY[1].2),
+                markers: false,
+            },
         ];
         if c == KneeCase::Bjk {
             series.push(ChartSeries {
@@ -132,7 +184,13 @@ pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Res
                 markers: true,
             });
         }
-        let bounds = log_chart(rec, &format!("eta_sweep/chart/{}/zero_crossing", c.key()), "η [kg/m]", "f_r [N]", &series)?;
+        let bounds = log_chart(
+            rec,
+            &format!("eta_sweep/chart/{}/zero_crossing", c.key()),
+            "η [kg/m]",
+            "f_r [N]",
+            &series,
+        )?;
         charts.push(bounds);
     }
     let mut ranges = Vec::new();
@@ -140,7 +198,19 @@ pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Res
         for c in KneeCase::ALL {
             let mut v: Vec<f64> = runs
                 .iter()
-                .flat_map(|r| r.curves.as_ref().map(|cv| cv.loads[c as usize][LOADS.iter().position(|l| l.0 == load).unwrap_or(0)].iter().flatten().copied().collect::<Vec<_>>()).unwrap_or_default())
+                .flat_map(|r| {
+                    r.curves
+                        .as_ref()
+                        .map(|cv| {
+                            cv.loads[c as usize]
+                                [LOADS.iter().position(|l| l.0 == load).unwrap_or(0)]
+                            .iter()
+                            .flatten()
+                            .copied()
+                            .collect::<Vec<_>>()
+                        })
+                        .unwrap_or_default()
+                })
                 .collect();
             ranges.push(robust_range(&mut v));
         }
@@ -150,10 +220,17 @@ pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Res
 
 fn layout(ranges: &[[f64; 2]], charts: &[[f64; 4]]) -> Node {
     let curves = |load: &str, c: KneeCase, title: &str, range: [f64; 2]| {
-        bp::time_series(title, &[&format!("eta_sweep/curves/{load}/{}/**", c.key())]).y_range_from(range)
+        bp::time_series(title, &[&format!("eta_sweep/curves/{load}/{}/**", c.key())])
+            .y_range_from(range)
     };
     let summary = |title: &str, name: &str| {
-        bp::time_series(title, &[&format!("eta_sweep/summary/bjk/{name}"), &format!("eta_sweep/summary/pj/{name}")])
+        bp::time_series(
+            title,
+            &[
+                &format!("eta_sweep/summary/bjk/{name}"),
+                &format!("eta_sweep/summary/pj/{name}"),
+            ],
+        )
     };
     bp::vertical(vec![
         bp::tabs(vec![
@@ -170,7 +247,10 @@ fn layout(ranges: &[[f64; 2]], charts: &[[f64; 4]]) -> Node {
             ])
             .named("PJ f_θ, τ_a"),
             bp::horizontal(vec![
-                summary("f_r at 0⁻ [N] vs η (timeline eta_g_per_m)", "f_r_before_zero"),
+                summary(
+                    "f_r at 0⁻ [N] vs η (timeline eta_g_per_m)",
+                    "f_r_before_zero",
+                ),
                 summary("f_r at 0⁺ [N] vs η", "f_r_after_zero"),
                 summary("peak |f_r| [N] vs η", "peak_abs_f_r"),
                 summary("peak |τ_a| [N·m] vs η", "peak_abs_tau_a"),
@@ -180,12 +260,18 @@ fn layout(ranges: &[[f64; 2]], charts: &[[f64; 4]]) -> Node {
         ])
         .active(0),
         bp::horizontal(vec![
-            bp::spatial2d("BJK: f_r either side of θ = 0 vs η, with the paper's values", "eta_sweep/chart")
-                .contents(&["$origin/bjk/**"])
-                .bounds(charts[0]),
-            bp::spatial2d("PJ: f_r either side of θ = 0 vs η (depends on dt: ~1/sin θ)", "eta_sweep/chart")
-                .contents(&["$origin/pj/**"])
-                .bounds(charts[1]),
+            bp::spatial2d(
+                "BJK: f_r either side of θ = 0 vs η, with the paper's values",
+                "eta_sweep/chart",
+            )
+            .contents(&["$origin/bjk/**"])
+            .bounds(charts[0]),
+            bp::spatial2d(
+                "PJ: f_r either side of θ = 0 vs η (depends on dt: ~1/sin θ)",
+                "eta_sweep/chart",
+            )
+            .contents(&["$origin/pj/**"])
+            .bounds(charts[1]),
         ]),
     ])
     .shares(&[0.6, 0.4])

@@ -15,6 +15,9 @@ use crate::model::{KneeCase, Model};
 /// Samples computed and sent per chunk (bounds memory for long runs).
 pub const CHUNK: usize = 1 << 14;
 
+/// How a series reads its value from a sample (None: missing there).
+type Getter = Box<dyn Fn(&FlexionSample) -> Option<f64>>;
+
 /// A scalar series: entity path, display name, colour, width, unit and how to read it.
 struct Series {
     path: String,
@@ -22,10 +25,17 @@ struct Series {
     colour: Rgb,
     width: f32,
     unit: &'static str,
-    get: Box<dyn Fn(&FlexionSample) -> Option<f64>>,
+    get: Getter,
 }
 
-fn series(path: String, name: String, colour: Rgb, width: f32, unit: &'static str, get: impl Fn(&FlexionSample) -> Option<f64> + 'static) -> Series {
+fn series(
+    path: String,
+    name: String,
+    colour: Rgb,
+    width: f32,
+    unit: &'static str,
+    get: impl Fn(&FlexionSample) -> Option<f64> + 'static,
+) -> Series {
     Series {
         path,
         name,
@@ -36,8 +46,11 @@ fn series(path: String, name: String, colour: Rgb, width: f32, unit: &'static st
     }
 }
 
+/// Reads one load component.
+type LoadGet = fn(&CalfLoads) -> f64;
+
 /// The load components of Fig. 7: entity name, unit, accessor.
-const LOADS: [(&str, &str, fn(&CalfLoads) -> f64); 3] = [
+const LOADS: [(&str, &str, LoadGet); 3] = [
     ("f_r", "N", |l| l.f_r),
     ("f_theta", "N", |l| l.f_theta),
     ("tau_a", "N·m", |l| l.tau_a),
@@ -49,40 +62,141 @@ pub const SERIES_PER_SAMPLE: usize = 3 + 2 * 3 + 3 * 4 + 2 * 4 + 2;
 /// Every scalar series of the file, in logging order.
 fn all_series() -> Vec<Series> {
     let mut v = vec![
-        series("trajectory/theta".into(), "θ".into(), style::TRAJECTORY, 2.0, "deg", |s| Some(s.motion.theta.to_degrees())),
-        series("trajectory/omega".into(), "θ̇".into(), style::TRAJECTORY, 2.0, "deg/s", |s| Some(s.motion.omega.to_degrees())),
-        series("trajectory/alpha".into(), "θ̈".into(), style::TRAJECTORY, 2.0, "deg/s²", |s| Some(s.motion.alpha.to_degrees())),
+        series(
+            "trajectory/theta".into(),
+            "θ".into(),
+            style::TRAJECTORY,
+            2.0,
+            "deg",
+            |s| Some(s.motion.theta.to_degrees()),
+        ),
+        series(
+            "trajectory/omega".into(),
+            "θ̇".into(),
+            style::TRAJECTORY,
+            2.0,
+            "deg/s",
+            |s| Some(s.motion.omega.to_degrees()),
+        ),
+        series(
+            "trajectory/alpha".into(),
+            "θ̈".into(),
+            style::TRAJECTORY,
+            2.0,
+            "deg/s²",
+            |s| Some(s.motion.alpha.to_degrees()),
+        ),
     ];
     for c in KneeCase::ALL {
         let (k, col) = (c.key(), style::case_colour(c, true));
-        v.push(series(format!("knee/{k}/r"), format!("{} r", c.label()), col, 2.0, "mm", move |s| Some(s.case(c).knee.r * 1e3)));
-        v.push(series(format!("knee/{k}/r_dot"), format!("{} ṙ", c.label()), col, 2.0, "mm/s", move |s| Some(s.case(c).knee.r_dot * 1e3)));
-        v.push(series(format!("knee/{k}/r_ddot"), format!("{} r̈", c.label()), col, 2.0, "mm/s²", move |s| Some(s.case(c).knee.r_ddot * 1e3)));
+        v.push(series(
+            format!("knee/{k}/r"),
+            format!("{} r", c.label()),
+            col,
+            2.0,
+            "mm",
+            move |s| Some(s.case(c).knee.r * 1e3),
+        ));
+        v.push(series(
+            format!("knee/{k}/r_dot"),
+            format!("{} ṙ", c.label()),
+            col,
+            2.0,
+            "mm/s",
+            move |s| Some(s.case(c).knee.r_dot * 1e3),
+        ));
+        v.push(series(
+            format!("knee/{k}/r_ddot"),
+            format!("{} r̈", c.label()),
+            col,
+            2.0,
+            "mm/s²",
+            move |s| Some(s.case(c).knee.r_ddot * 1e3),
+        ));
     }
     for (name, unit, get) in LOADS {
         for c in KneeCase::ALL {
             for exo in [true, false] {
-                let path = format!("forces/{name}/{}/{}", c.key(), if exo { "exo" } else { "no_exo" });
-                v.push(series(path, style::case_name(c, exo), style::case_colour(c, exo), style::case_width(exo), unit, move |s| {
-                    let cs = s.case(c);
-                    if exo {
-                        cs.exo.as_ref().ok().map(|e| get(&e.loads))
-                    } else {
-                        Some(get(&cs.no_exo))
-                    }
-                }));
+                let path = format!(
+                    "forces/{name}/{}/{}",
+                    c.key(),
+                    if exo { "exo" } else { "no_exo" }
+                );
+                v.push(series(
+                    path,
+                    style::case_name(c, exo),
+                    style::case_colour(c, exo),
+                    style::case_width(exo),
+                    unit,
+                    move |s| {
+                        let cs = s.case(c);
+                        if exo {
+                            cs.exo.as_ref().ok().map(|e| get(&e.loads))
+                        } else {
+                            Some(get(&cs.no_exo))
+                        }
+                    },
+                ));
             }
         }
     }
     for c in KneeCase::ALL {
         let (k, col) = (c.key(), style::case_colour(c, true));
-        v.push(series(format!("exo/{k}/bend_deg"), format!("{} bend", c.label()), col, 2.0, "deg", move |s| Some(s.case(c).dyad.bend.to_degrees())));
-        v.push(series(format!("exo/{k}/condition"), format!("{} condition", c.label()), col, 2.0, "1", move |s| s.case(c).exo.as_ref().ok().map(|e| e.condition)));
-        v.push(series(format!("diagnostics/{k}/newton_euler_residual"), format!("{} Newton–Euler residual", c.label()), col, 1.5, "N", move |s| s.case(c).exo.as_ref().ok().map(|e| e.residual[0].max(e.residual[1]))));
-        v.push(series(format!("diagnostics/{k}/power_residual"), format!("{} power residual", c.label()), col, 1.5, "W", move |s| s.case(c).exo.as_ref().ok().map(|e| e.power_residual)));
+        v.push(series(
+            format!("exo/{k}/bend_deg"),
+            format!("{} bend", c.label()),
+            col,
+            2.0,
+            "deg",
+            move |s| Some(s.case(c).dyad.bend.to_degrees()),
+        ));
+        v.push(series(
+            format!("exo/{k}/condition"),
+            format!("{} condition", c.label()),
+            col,
+            2.0,
+            "1",
+            move |s| s.case(c).exo.as_ref().ok().map(|e| e.condition),
+        ));
+        v.push(series(
+            format!("diagnostics/{k}/newton_euler_residual"),
+            format!("{} Newton–Euler residual", c.label()),
+            col,
+            1.5,
+            "N",
+            move |s| {
+                s.case(c)
+                    .exo
+                    .as_ref()
+                    .ok()
+                    .map(|e| e.residual[0].max(e.residual[1]))
+            },
+        ));
+        v.push(series(
+            format!("diagnostics/{k}/power_residual"),
+            format!("{} power residual", c.label()),
+            col,
+            1.5,
+            "W",
+            move |s| s.case(c).exo.as_ref().ok().map(|e| e.power_residual),
+        ));
     }
-    v.push(series("contact/v_roll".into(), "v_roll".into(), style::ROLL, 2.0, "mm/s", |s| s.condyle.map(|c| s.motion.omega * c.ds_roll)));
-    v.push(series("contact/v_slide".into(), "v_slide".into(), style::SLIDE, 2.0, "mm/s", |s| s.condyle.map(|c| s.motion.omega * c.ds_slide)));
+    v.push(series(
+        "contact/v_roll".into(),
+        "v_roll".into(),
+        style::ROLL,
+        2.0,
+        "mm/s",
+        |s| s.condyle.map(|c| s.motion.omega * c.ds_roll),
+    ));
+    v.push(series(
+        "contact/v_slide".into(),
+        "v_slide".into(),
+        style::SLIDE,
+        2.0,
+        "mm/s",
+        |s| s.condyle.map(|c| s.motion.omega * c.ds_slide),
+    ));
     v
 }
 
@@ -100,7 +214,11 @@ fn scene_schema() -> Vec<SchemaEntry> {
         v.push(entry(format!("scene/{k}/exo/knee"), "Points2D", "m"));
     }
     v.push(entry("scene/condyle/tibia", "LineStrips2D", "mm"));
-    v.push(entry("scene/condyle/femur", "LineStrips2D + Transform3D", "mm"));
+    v.push(entry(
+        "scene/condyle/femur",
+        "LineStrips2D + Transform3D",
+        "mm",
+    ));
     v.push(entry("scene/condyle/contact", "Points2D", "mm"));
     v.push(entry("scene/condyle/initial_contact", "Points2D", "mm"));
     v.push(entry("scene/condyle/snapshots", "LineStrips2D", "mm"));
@@ -158,7 +276,12 @@ pub(super) fn log_condyle_static(
     rec.log_static(
         format!("{root}/snapshots"),
         &rerun::LineStrips2D::new(strips)
-            .with_colors([rerun::Color::from_unmultiplied_rgba(femur_colour[0], femur_colour[1], femur_colour[2], 90)])
+            .with_colors([rerun::Color::from_unmultiplied_rgba(
+                femur_colour[0],
+                femur_colour[1],
+                femur_colour[2],
+                90,
+            )])
             .with_radii([0.15])
             .with_labels(labels)
             .with_show_labels(false),
@@ -173,10 +296,15 @@ pub(super) fn log_condyle_rows(
     tl: &Timelines,
     samples: &[crate::contact::ContactSample],
 ) -> anyhow::Result<()> {
-    let translations = samples.iter().map(|c| [c.translation.x as f32, c.translation.y as f32, 0.0]);
-    let rotations = samples
+    let translations = samples
         .iter()
-        .map(|c| rerun::RotationAxisAngle::new([0.0, 0.0, 1.0], rerun::Angle::from_radians(c.state.theta as f32)));
+        .map(|c| [c.translation.x as f32, c.translation.y as f32, 0.0]);
+    let rotations = samples.iter().map(|c| {
+        rerun::RotationAxisAngle::new(
+            [0.0, 0.0, 1.0],
+            rerun::Angle::from_radians(c.state.theta as f32),
+        )
+    });
     send_rows(
         rec,
         &format!("{root}/femur"),
@@ -191,7 +319,11 @@ pub(super) fn log_condyle_rows(
         &format!("{root}/contact"),
         tl,
         rerun::Points2D::update_fields()
-            .with_positions(samples.iter().map(|c| [c.contact.x as f32, c.contact.y as f32]))
+            .with_positions(
+                samples
+                    .iter()
+                    .map(|c| [c.contact.x as f32, c.contact.y as f32]),
+            )
             .columns_of_unit_batches()?,
     )?;
     send_rows(
@@ -199,7 +331,11 @@ pub(super) fn log_condyle_rows(
         &format!("{root}/initial_contact"),
         tl,
         rerun::Points2D::update_fields()
-            .with_positions(samples.iter().map(|c| [c.initial_contact.x as f32, c.initial_contact.y as f32]))
+            .with_positions(
+                samples
+                    .iter()
+                    .map(|c| [c.initial_contact.x as f32, c.initial_contact.y as f32]),
+            )
             .columns_of_unit_batches()?,
     )?;
     Ok(())
@@ -239,30 +375,92 @@ fn scene_static(rec: &RecordingStream, model: &Model) -> anyhow::Result<()> {
                 .with_radii([0.012])
                 .with_labels(["thigh"]),
         )?;
-        rec.log_static(format!("scene/{k}/calf"), &rerun::LineStrips2D::update_fields().with_colors([colour(style::LEG)]).with_radii([0.010]))?;
-        rec.log_static(format!("scene/{k}/mass"), &rerun::Points2D::update_fields().with_colors([colour(style::LEG)]).with_radii([0.018]).with_labels(["O"]))?;
-        rec.log_static(format!("scene/{k}/exo/upper"), &rerun::LineStrips2D::update_fields().with_colors([col]).with_radii([0.006]))?;
-        rec.log_static(format!("scene/{k}/exo/lower"), &rerun::LineStrips2D::update_fields().with_colors([col]).with_radii([0.006]))?;
-        rec.log_static(format!("scene/{k}/exo/knee"), &rerun::Points2D::update_fields().with_colors([col]).with_radii([0.010]).with_labels(["K"]))?;
+        rec.log_static(
+            format!("scene/{k}/calf"),
+            &rerun::LineStrips2D::update_fields()
+                .with_colors([colour(style::LEG)])
+                .with_radii([0.010]),
+        )?;
+        rec.log_static(
+            format!("scene/{k}/mass"),
+            &rerun::Points2D::update_fields()
+                .with_colors([colour(style::LEG)])
+                .with_radii([0.018])
+                .with_labels(["O"]),
+        )?;
+        rec.log_static(
+            format!("scene/{k}/exo/upper"),
+            &rerun::LineStrips2D::update_fields()
+                .with_colors([col])
+                .with_radii([0.006]),
+        )?;
+        rec.log_static(
+            format!("scene/{k}/exo/lower"),
+            &rerun::LineStrips2D::update_fields()
+                .with_colors([col])
+                .with_radii([0.006]),
+        )?;
+        rec.log_static(
+            format!("scene/{k}/exo/knee"),
+            &rerun::Points2D::update_fields()
+                .with_colors([col])
+                .with_radii([0.010])
+                .with_labels(["K"]),
+        )?;
     }
     let snaps: Vec<f64> = crate::contact::snapshot_angles(&model.params.contact)
         .into_iter()
-        .filter(|t| *t >= model.profile.theta_start - 1e-12 && *t <= model.profile.theta_end + 1e-12)
+        .filter(|t| {
+            *t >= model.profile.theta_start - 1e-12 && *t <= model.profile.theta_end + 1e-12
+        })
         .collect();
-    log_condyle_static(rec, "scene/condyle", &model.condyle, &snaps, style::model_colour(2))?;
+    log_condyle_static(
+        rec,
+        "scene/condyle",
+        &model.condyle,
+        &snaps,
+        style::model_colour(2),
+    )?;
     style_condyle_points(rec, "scene/condyle")
 }
 
-fn scene_rows(rec: &RecordingStream, model: &Model, samples: &[&FlexionSample]) -> anyhow::Result<()> {
+fn scene_rows(
+    rec: &RecordingStream,
+    model: &Model,
+    samples: &[&FlexionSample],
+) -> anyhow::Result<()> {
     let tl = Timelines::from_samples(samples.iter().map(|s| (s.motion.t, s.motion.theta)));
     let p = |v: Vector2<f64>| [v.x as f32, v.y as f32];
     for (i, c) in KneeCase::ALL.iter().enumerate() {
         let k = c.key();
         let lower_len = model.dyads[i].lower.length;
         let a = model.dyads[i].a;
-        send_rows(rec, &format!("scene/{k}/calf"), &tl, rerun::LineStrips2D::new(samples.iter().map(|s| [[0.0f32, 0.0], p(s.cases[i].knee.o)])).columns_of_unit_batches()?)?;
-        send_rows(rec, &format!("scene/{k}/mass"), &tl, rerun::Points2D::update_fields().with_positions(samples.iter().map(|s| p(s.cases[i].knee.o))).columns_of_unit_batches()?)?;
-        send_rows(rec, &format!("scene/{k}/exo/upper"), &tl, rerun::LineStrips2D::new(samples.iter().map(|s| [p(a), p(s.cases[i].dyad.k)])).columns_of_unit_batches()?)?;
+        send_rows(
+            rec,
+            &format!("scene/{k}/calf"),
+            &tl,
+            rerun::LineStrips2D::new(
+                samples
+                    .iter()
+                    .map(|s| [[0.0f32, 0.0], p(s.cases[i].knee.o)]),
+            )
+            .columns_of_unit_batches()?,
+        )?;
+        send_rows(
+            rec,
+            &format!("scene/{k}/mass"),
+            &tl,
+            rerun::Points2D::update_fields()
+                .with_positions(samples.iter().map(|s| p(s.cases[i].knee.o)))
+                .columns_of_unit_batches()?,
+        )?;
+        send_rows(
+            rec,
+            &format!("scene/{k}/exo/upper"),
+            &tl,
+            rerun::LineStrips2D::new(samples.iter().map(|s| [p(a), p(s.cases[i].dyad.k)]))
+                .columns_of_unit_batches()?,
+        )?;
         send_rows(
             rec,
             &format!("scene/{k}/exo/lower"),
@@ -273,7 +471,14 @@ fn scene_rows(rec: &RecordingStream, model: &Model, samples: &[&FlexionSample]) 
             }))
             .columns_of_unit_batches()?,
         )?;
-        send_rows(rec, &format!("scene/{k}/exo/knee"), &tl, rerun::Points2D::update_fields().with_positions(samples.iter().map(|s| p(s.cases[i].dyad.k))).columns_of_unit_batches()?)?;
+        send_rows(
+            rec,
+            &format!("scene/{k}/exo/knee"),
+            &tl,
+            rerun::Points2D::update_fields()
+                .with_positions(samples.iter().map(|s| p(s.cases[i].dyad.k)))
+                .columns_of_unit_batches()?,
+        )?;
     }
     let condyle: Vec<_> = samples.iter().filter_map(|s| s.condyle).collect();
     if condyle.len() == samples.len() {
@@ -285,7 +490,11 @@ fn scene_rows(rec: &RecordingStream, model: &Model, samples: &[&FlexionSample]) 
 /// Writes the flexion recording; returns the run's summary.
 pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<FlexionSummary> {
     let rec = out.rec;
-    super::log_parameters(rec, model, "flexion.rrd, trapezoidal flexion (Secs. 2, 4-6)")?;
+    super::log_parameters(
+        rec,
+        model,
+        "flexion.rrd, trapezoidal flexion (Secs. 2, 4-6)",
+    )?;
     let series = all_series();
     for s in &series {
         style_series(rec, &s.path, &s.name, s.colour, s.width)?;
@@ -304,7 +513,10 @@ pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<FlexionSummary> 
             let values: Vec<Option<f64>> = chunk.iter().map(|x| (s.get)(x)).collect();
             out.series(&s.path, &tl, &values)?;
         }
-        let scene: Vec<&FlexionSample> = chunk.iter().filter(|s| s.index % stride == 0 || s.index == last).collect();
+        let scene: Vec<&FlexionSample> = chunk
+            .iter()
+            .filter(|s| s.index % stride == 0 || s.index == last)
+            .collect();
         scene_rows(rec, model, &scene)?;
         shown.extend(scene.into_iter().copied());
     }
@@ -312,7 +524,9 @@ pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<FlexionSummary> 
         let path: Vec<Vector2<f64>> = shown.iter().map(|s| s.cases[i].knee.o).collect();
         rec.log_static(
             format!("scene/{}/path", c.key()),
-            &rerun::LineStrips2D::new([strip(&path)]).with_colors([colour(style::case_colour(*c, false))]).with_radii([0.003]),
+            &rerun::LineStrips2D::new([strip(&path)])
+                .with_colors([colour(style::case_colour(*c, false))])
+                .with_radii([0.003]),
         )?;
     }
     let layout = layout(model, &series, &shown);
@@ -337,12 +551,21 @@ fn layout(model: &Model, series: &[Series], shown: &[FlexionSample]) -> Node {
     let leg_bounds = [-0.45, 0.35, -reach.min(0.75), 0.25];
     let x0 = model.params.contact.initial_contact_x_mm;
     let condyle_bounds = [x0 - 75.0, x0 + 55.0, -45.0, 75.0];
-    let plot = |name: &str, prefix: &str| bp::time_series(name, &[&format!("{prefix}/**")]).y_range_from(range_of(series, prefix, shown));
+    let plot = |name: &str, prefix: &str| {
+        bp::time_series(name, &[&format!("{prefix}/**")])
+            .y_range_from(range_of(series, prefix, shown))
+    };
     bp::vertical(vec![
         bp::horizontal(vec![
-            bp::spatial2d("BJK: leg and exoskeleton (Fig. 6)", "scene").contents(&["$origin/bjk/**"]).bounds_y_up(leg_bounds),
-            bp::spatial2d("PJ: leg and exoskeleton (Fig. 6)", "scene").contents(&["$origin/pj/**"]).bounds_y_up(leg_bounds),
-            bp::spatial2d("Model 3 condyle at θ(t) (Fig. 4a)", "scene").contents(&["$origin/condyle/**"]).bounds_y_up(condyle_bounds),
+            bp::spatial2d("BJK: leg and exoskeleton (Fig. 6)", "scene")
+                .contents(&["$origin/bjk/**"])
+                .bounds_y_up(leg_bounds),
+            bp::spatial2d("PJ: leg and exoskeleton (Fig. 6)", "scene")
+                .contents(&["$origin/pj/**"])
+                .bounds_y_up(leg_bounds),
+            bp::spatial2d("Model 3 condyle at θ(t) (Fig. 4a)", "scene")
+                .contents(&["$origin/condyle/**"])
+                .bounds_y_up(condyle_bounds),
         ]),
         bp::tabs(vec![
             bp::horizontal(vec![
@@ -366,9 +589,24 @@ fn layout(model: &Model, series: &[Series], shown: &[FlexionSample]) -> Node {
             .named("trajectory and contact"),
             bp::horizontal(vec![
                 bp::time_series("dyad bend [deg]", &["exo/bjk/bend_deg", "exo/pj/bend_deg"]),
-                bp::time_series("condition number", &["exo/bjk/condition", "exo/pj/condition"]),
-                bp::time_series("Newton–Euler residual [N]", &["diagnostics/bjk/newton_euler_residual", "diagnostics/pj/newton_euler_residual"]),
-                bp::time_series("power residual [W]", &["diagnostics/bjk/power_residual", "diagnostics/pj/power_residual"]),
+                bp::time_series(
+                    "condition number",
+                    &["exo/bjk/condition", "exo/pj/condition"],
+                ),
+                bp::time_series(
+                    "Newton–Euler residual [N]",
+                    &[
+                        "diagnostics/bjk/newton_euler_residual",
+                        "diagnostics/pj/newton_euler_residual",
+                    ],
+                ),
+                bp::time_series(
+                    "power residual [W]",
+                    &[
+                        "diagnostics/bjk/power_residual",
+                        "diagnostics/pj/power_residual",
+                    ],
+                ),
                 bp::text("parameters", "parameters"),
             ])
             .named("dyad and self-checks"),

@@ -9,8 +9,8 @@ mod chart;
 mod contact;
 mod eta_sweep;
 mod flexion;
-pub mod sweep;
 pub mod style;
+pub mod sweep;
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -84,7 +84,11 @@ impl Timelines {
                 .get_or_init(|| build(&(0..self.time.len()).collect::<Vec<_>>()))
                 .clone();
         }
-        build(&(0..self.time.len()).filter(|i| keep[*i]).collect::<Vec<_>>())
+        build(
+            &(0..self.time.len())
+                .filter(|i| keep[*i])
+                .collect::<Vec<_>>(),
+        )
     }
 }
 
@@ -130,9 +134,22 @@ impl<'a> Out<'a> {
 
     /// Sends one scalar series column-wise on `time` and `theta_mdeg`; missing (None) and
     /// non-finite values are left out. Returns the number of rows left out.
-    pub fn series(&self, path: &str, tl: &Timelines, values: &[Option<f64>]) -> anyhow::Result<usize> {
-        let keep: Vec<bool> = values.iter().map(|v| v.is_some_and(f64::is_finite)).collect();
-        let kept: Vec<f64> = values.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+    pub fn series(
+        &self,
+        path: &str,
+        tl: &Timelines,
+        values: &[Option<f64>],
+    ) -> anyhow::Result<usize> {
+        let keep: Vec<bool> = values
+            .iter()
+            .map(|v| v.is_some_and(f64::is_finite))
+            .collect();
+        let kept: Vec<f64> = values
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
         for (i, v) in values.iter().enumerate() {
             if keep[i] {
                 self.capture(|| CapturedRow {
@@ -156,8 +173,15 @@ impl<'a> Out<'a> {
     }
 
     /// Sends a scalar series indexed by η only (`eta_g_per_m` timeline, η in g/m).
-    pub fn series_vs_eta(&self, path: &str, etas: &[f64], values: &[Option<f64>]) -> anyhow::Result<()> {
-        let idx: Vec<usize> = (0..values.len()).filter(|i| values[*i].is_some_and(f64::is_finite)).collect();
+    pub fn series_vs_eta(
+        &self,
+        path: &str,
+        etas: &[f64],
+        values: &[Option<f64>],
+    ) -> anyhow::Result<()> {
+        let idx: Vec<usize> = (0..values.len())
+            .filter(|i| values[*i].is_some_and(f64::is_finite))
+            .collect();
         if idx.is_empty() {
             return Ok(());
         }
@@ -173,8 +197,12 @@ impl<'a> Out<'a> {
         }
         self.rec.send_columns(
             path,
-            [TimeColumn::new_sequence("eta_g_per_m", idx.iter().map(|&i| key(i)))],
-            rerun::Scalars::new(idx.iter().map(|&i| values[i].unwrap_or_default())).columns_of_unit_batches()?,
+            [TimeColumn::new_sequence(
+                "eta_g_per_m",
+                idx.iter().map(|&i| key(i)),
+            )],
+            rerun::Scalars::new(idx.iter().map(|&i| values[i].unwrap_or_default()))
+                .columns_of_unit_batches()?,
         )?;
         Ok(())
     }
@@ -328,42 +356,63 @@ pub fn set_shareable(path: &Path) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Approximate size of the default recordings for a model [bytes]: the scalar series dominate
-/// at about 24 bytes per logged value (Rerun 0.36, two timelines).
-pub fn estimated_bytes(model: &Model, kinds: &[RecordingKind]) -> f64 {
-    let n = model.grid.len() as f64;
-    let per_sample = 24.0;
-    let mut total = 0.0;
+/// Bytes per logged scalar assumed by the size estimate (Rerun 0.36 writes about 20–24 for a
+/// scalar series with two timelines).
+const BYTES_PER_SCALAR: f64 = 24.0;
+
+/// The size estimate of the chosen recordings as (fixed bytes, bytes per trajectory sample).
+fn size_model(p: &crate::Params, kinds: &[RecordingKind]) -> (f64, f64) {
+    let mut fixed = 0.0;
+    let mut per = 0.0;
     for k in kinds {
-        total += match k {
-            RecordingKind::Contact => 3.0e6,
-            RecordingKind::Flexion => flexion::SERIES_PER_SAMPLE as f64 * per_sample * n,
+        match k {
+            RecordingKind::Contact => fixed += 3.0e6,
+            RecordingKind::Flexion => per += flexion::SERIES_PER_SAMPLE as f64 * BYTES_PER_SCALAR,
             RecordingKind::EtaSweep => {
-                eta_values(&model.params).len() as f64
+                per += eta_values(p).len() as f64
                     * eta_sweep::SERIES_PER_RUN as f64
-                    * per_sample
-                    * n
+                    * BYTES_PER_SCALAR;
             }
-        };
+        }
     }
-    total
+    (fixed, per)
 }
 
-/// Refuses runs whose recordings would exceed `recording.max_output_mib`.
-pub fn check_size(model: &Model, kinds: &[RecordingKind]) -> Result<(), InputError> {
-    let need = estimated_bytes(model, kinds) / (1024.0 * 1024.0);
-    let limit = model.params.recording.max_output_mib;
-    if need > limit {
-        let dt = model.params.trajectory.dt_s;
-        return Err(InputError::TooLarge {
-            dt,
-            samples: model.grid.len() as u64,
-            need_mib: need,
-            limit_mib: limit,
-            min_dt: dt * need / limit,
-        });
+/// Approximate size of the chosen recordings [bytes] (needs validated parameters).
+pub fn estimated_bytes(p: &crate::Params, kinds: &[RecordingKind]) -> f64 {
+    let t = &p.trajectory;
+    let n =
+        crate::trajectory::TimeGrid::new(t.t_acc_s + t.t_cruise_s + t.t_dec_s, t.dt_s).len() as f64;
+    let (fixed, per) = size_model(p, kinds);
+    fixed + per * n
+}
+
+/// Refuses runs whose recordings would exceed `recording.max_output_mib`, before any work,
+/// and says which dt would fit.
+pub fn check_size(p: &crate::Params, kinds: &[RecordingKind]) -> Result<(), InputError> {
+    const MIB: f64 = 1024.0 * 1024.0;
+    let need = estimated_bytes(p, kinds);
+    let limit = p.recording.max_output_mib * MIB;
+    if need <= limit {
+        return Ok(());
     }
-    Ok(())
+    let t = &p.trajectory;
+    let duration = t.t_acc_s + t.t_cruise_s + t.t_dec_s;
+    let (fixed, per) = size_model(p, kinds);
+    // The most samples that fit, both ends included, and the dt that gives at most that many.
+    let max_samples = ((limit - fixed) / per).floor();
+    let min_dt = if max_samples >= 2.0 {
+        duration / (max_samples - 1.0) * (1.0 + 1e-9)
+    } else {
+        f64::INFINITY
+    };
+    Err(InputError::TooLarge {
+        dt: t.dt_s,
+        samples: crate::trajectory::TimeGrid::new(duration, t.dt_s).len() as u64,
+        need_mib: need / MIB,
+        limit_mib: p.recording.max_output_mib,
+        min_dt,
+    })
 }
 
 /// Writes the chosen recordings into `dir`; returns the files written and, with `capture`,
@@ -385,7 +434,9 @@ pub fn write_recordings(
                 RecordingKind::Flexion => {
                     flexion::write(&out, model)?;
                 }
-                RecordingKind::EtaSweep => eta_sweep::write(&out, model, &crate::sweep::eta_sweep(model)?)?,
+                RecordingKind::EtaSweep => {
+                    eta_sweep::write(&out, model, &crate::sweep::eta_sweep(model)?)?
+                }
             }
             Ok(out.into_captured())
         })?;

@@ -17,26 +17,41 @@ use crate::sweep::RunResult;
 const LOADS: [&str; 3] = ["f_r", "f_theta", "tau_a"];
 
 /// Writes the runs of one shard (or of the whole sweep).
-pub fn write(out: &Out, runs: &[RunResult], keys: &[&str], header: &str, first_shard: bool) -> anyhow::Result<()> {
+pub fn write(
+    out: &Out,
+    runs: &[RunResult],
+    keys: &[&str],
+    header: &str,
+    first_shard: bool,
+) -> anyhow::Result<()> {
     let rec = out.rec;
     if first_shard {
         rec.log_static("parameters", &rerun::TextDocument::new(header.to_owned()))?;
     }
-    let run_col = |idx: &[usize]| TimeColumn::new_sequence("run", idx.iter().map(|&i| runs[i].point.index as i64));
+    let run_col = |idx: &[usize]| {
+        TimeColumn::new_sequence("run", idx.iter().map(|&i| runs[i].point.index as i64))
+    };
     let all: Vec<usize> = (0..runs.len()).collect();
     for (k, key) in keys.iter().enumerate() {
         let path = format!("sweep/values/{}", key.replace('.', "/"));
         rec.send_columns(
             path.as_str(),
             [run_col(&all)],
-            rerun::Scalars::new(runs.iter().map(|r| r.point.assignments[k].1)).columns_of_unit_batches()?,
+            rerun::Scalars::new(runs.iter().map(|r| r.point.assignments[k].1))
+                .columns_of_unit_batches()?,
         )?;
     }
     for c in KneeCase::ALL {
         for (name, _, get) in SUMMARY {
             let path = format!("sweep/summary/{}/{name}", c.key());
             if first_shard {
-                style_series(rec, &path, &format!("{} {name}", c.label()), style::case_colour(c, true), 2.0)?;
+                style_series(
+                    rec,
+                    &path,
+                    &format!("{} {name}", c.label()),
+                    style::case_colour(c, true),
+                    2.0,
+                )?;
             }
             let idx: Vec<usize> = all
                 .iter()
@@ -49,26 +64,42 @@ pub fn write(out: &Out, runs: &[RunResult], keys: &[&str], header: &str, first_s
             rec.send_columns(
                 path.as_str(),
                 [run_col(&idx)],
-                rerun::Scalars::new(idx.iter().map(|&i| get(&runs[i].summary.cases[c as usize]).unwrap_or_default()))
-                    .columns_of_unit_batches()?,
+                rerun::Scalars::new(
+                    idx.iter()
+                        .map(|&i| get(&runs[i].summary.cases[c as usize]).unwrap_or_default()),
+                )
+                .columns_of_unit_batches()?,
             )?;
         }
     }
     for r in runs {
         let Some(curves) = &r.curves else { continue };
-        let tl = Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
+        let tl =
+            Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
         let label = crate::sweep::describe(&r.point);
         for (j, load) in LOADS.iter().enumerate() {
             for c in KneeCase::ALL {
                 let path = format!("sweep/runs/run_{:05}/{load}/{}", r.point.index, c.key());
-                style_series(rec, &path, &format!("{} {label}", c.label()), style::case_colour(c, true), 1.5)?;
+                style_series(
+                    rec,
+                    &path,
+                    &format!("{} {label}", c.label()),
+                    style::case_colour(c, true),
+                    1.5,
+                )?;
                 out.series(&path, &tl, &curves.loads[c as usize][j])?;
             }
         }
     }
     if first_shard {
         let summary = |title: &str, name: &str| {
-            bp::time_series(title, &[&format!("sweep/summary/bjk/{name}"), &format!("sweep/summary/pj/{name}")])
+            bp::time_series(
+                title,
+                &[
+                    &format!("sweep/summary/bjk/{name}"),
+                    &format!("sweep/summary/pj/{name}"),
+                ],
+            )
         };
         let layout = bp::vertical(vec![
             bp::horizontal(vec![
