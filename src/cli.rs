@@ -179,26 +179,38 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Record(a) => record(&a),
         Command::Summary(a) => {
             let model = a.model()?;
-            print!("{}", crate::summary::compute(&model)?);
-            Ok(())
+            print_out(&crate::summary::compute(&model)?.to_string())
         }
         Command::Params(a) => {
             let p = a.resolve()?;
             p.validate()?;
-            print!("{}", p.to_commented_toml());
-            Ok(())
+            print_out(&p.to_commented_toml())
         }
         Command::Schema(a) => {
             let model = a.params.model()?;
+            let mut text = String::new();
             for k in kinds(&a.only) {
-                println!("{}:", k.file_name());
+                text.push_str(&format!("{}:\n", k.file_name()));
                 for e in recording::schema(k, &model) {
-                    println!("  {:<55} {:<28} {}", e.path, e.archetype, e.unit);
+                    text.push_str(&format!(
+                        "  {:<55} {:<28} {}\n",
+                        e.path, e.archetype, e.unit
+                    ));
                 }
             }
-            Ok(())
+            print_out(&text)
         }
         Command::Sweep(a) => run_sweep(&a),
+    }
+}
+
+/// Writes to stdout; a closed pipe (`kneesim params | head`) ends the output quietly.
+fn print_out(text: &str) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => Ok(other?),
     }
 }
 

@@ -6,10 +6,11 @@ use std::fmt::Write as _;
 use crate::contact::{self, ContactModel, ContactSample};
 use crate::dynamics::{CaseSample, inverse_dynamics};
 use crate::exoskeleton::Assembly;
-use crate::flexion::{FlexionRun, FlexionSample, FlexionSummary};
+use crate::flexion::{FlexionRun, FlexionSummary};
 use crate::model::{KneeCase, Model};
 use crate::params::Params;
 use crate::trajectory::Side;
+use nalgebra::Vector2;
 
 /// Angles of the load table [deg] (the paper's landmarks; 15° and 95° are the phase switches).
 pub const TABLE_ANGLES_DEG: [f64; 7] = [-5.0, 15.0, 20.0, 45.0, 90.0, 95.0, 115.0];
@@ -79,12 +80,10 @@ pub struct Summary {
     pub switch_angles_deg: [f64; 2],
 }
 
-/// Runs everything the summary needs.
+/// Runs everything the summary needs, streaming the run (memory does not grow with dt).
 pub fn compute(model: &Model) -> anyhow::Result<Summary> {
-    let samples = FlexionRun::new(model, false)?.collect_all()?;
-    let mut flexion = FlexionSummary::default();
-    flexion.update(&samples);
-    let mut rows = Vec::new();
+    // The table's instants and the grid samples whose assembly branch they follow.
+    let mut wanted = Vec::new();
     for &deg in &TABLE_ANGLES_DEG {
         let theta = deg.to_radians();
         if theta < model.profile.theta_start - 1e-12 || theta > model.profile.theta_end + 1e-12 {
@@ -104,14 +103,33 @@ pub fn compute(model: &Model) -> anyhow::Result<Summary> {
         } else {
             &[(Side::After, "")]
         };
+        let i = ((t / model.grid.dt()).round() as usize).min(model.grid.len() - 1);
         for &(side, suffix) in sides {
-            rows.push(LoadRow {
-                label: format!("{deg}°{suffix}"),
-                theta_deg: deg,
-                t,
-                cases: evaluate_at(model, &samples, t, side)?,
-            });
+            wanted.push((format!("{deg}°{suffix}"), deg, t, side, i));
         }
+    }
+    let mut hints = vec![[Vector2::zeros(); 2]; wanted.len()];
+    let mut flexion = FlexionSummary::default();
+    let mut run = FlexionRun::new(model, false)?;
+    while let Some(chunk) = run.next_chunk(1 << 14) {
+        let chunk = chunk?;
+        flexion.update(&chunk);
+        for s in &chunk {
+            for (w, h) in wanted.iter().zip(hints.iter_mut()) {
+                if w.4 == s.index {
+                    *h = [s.cases[0].dyad.k, s.cases[1].dyad.k];
+                }
+            }
+        }
+    }
+    let mut rows = Vec::new();
+    for ((label, deg, t, side, _), near) in wanted.into_iter().zip(hints) {
+        rows.push(LoadRow {
+            label,
+            theta_deg: deg,
+            t,
+            cases: evaluate_at(model, t, side, near)?,
+        });
     }
     let mut zero_crossings = Vec::new();
     for &(eta, before, after) in &PAPER_ZERO_CROSSING {
@@ -127,20 +145,18 @@ pub fn compute(model: &Model) -> anyhow::Result<Summary> {
     })
 }
 
-/// Both knees at time t, on the assembly branch of the nearest grid sample.
+/// Both knees at time t (one-sided at a switch), on the assembly branch nearest `near`.
 pub fn evaluate_at(
     model: &Model,
-    samples: &[FlexionSample],
     t: f64,
     side: Side,
+    near: [Vector2<f64>; 2],
 ) -> anyhow::Result<[CaseSample; 2]> {
-    let i = ((t / model.grid.dt()).round() as usize).min(samples.len() - 1);
     let motion = model.profile.at_side(t, side);
     let mut out = Vec::with_capacity(2);
-    for c in 0..2 {
-        let near = samples[i].cases[c].dyad.k;
+    for (c, k) in near.iter().enumerate() {
         out.push(
-            inverse_dynamics(&model.calf, &model.knees[c], &model.dyads[c], &motion, near)
+            inverse_dynamics(&model.calf, &model.knees[c], &model.dyads[c], &motion, *k)
                 .map_err(|u| anyhow::anyhow!("unreachable posture at t = {t}: |AO| = {}", u.ao))?,
         );
     }
@@ -155,7 +171,7 @@ fn zero_crossing(base: &Params, eta: f64, paper: (f64, f64)) -> anyhow::Result<Z
         let model = Model::new(p)?;
         let mut s = FlexionSummary::default();
         let mut run = FlexionRun::new(&model, false)?;
-        while let Some(chunk) = run.next_chunk(1 << 16) {
+        while let Some(chunk) = run.next_chunk(1 << 14) {
             s.update(&chunk?);
         }
         Ok(s)

@@ -29,6 +29,7 @@ pub enum Node {
         contents: Vec<String>,
         y_range: Option<[f64; 2]>,
         bounds: Option<[f64; 4]>,
+        legend: bool,
     },
 }
 
@@ -41,6 +42,7 @@ pub fn time_series(name: &str, contents: &[&str]) -> Node {
         contents: contents.iter().map(|s| (*s).to_owned()).collect(),
         y_range: None,
         bounds: None,
+        legend: true,
     }
 }
 
@@ -53,6 +55,7 @@ pub fn spatial2d(name: &str, origin: &str) -> Node {
         contents: vec!["$origin/**".to_owned()],
         y_range: None,
         bounds: None,
+        legend: true,
     }
 }
 
@@ -65,6 +68,7 @@ pub fn text(name: &str, entity: &str) -> Node {
         contents: vec!["$origin".to_owned()],
         y_range: None,
         bounds: None,
+        legend: true,
     }
 }
 
@@ -106,6 +110,14 @@ impl Node {
     /// Initial Y range of a time-series view from a `[lo, hi]` pair.
     pub fn y_range_from(self, r: [f64; 2]) -> Self {
         self.y_range(r[0], r[1])
+    }
+
+    /// Hides a time-series view's legend (for many similar curves).
+    pub fn without_legend(mut self) -> Self {
+        if let Self::View { legend, .. } = &mut self {
+            *legend = false;
+        }
+        self
     }
 
     /// Replaces a view's entity queries.
@@ -215,6 +227,7 @@ impl Writer<'_> {
                 contents,
                 y_range,
                 bounds,
+                legend,
             } => {
                 let path = format!("view/{id}");
                 self.rec.log(
@@ -234,6 +247,13 @@ impl Writer<'_> {
                         &path,
                         "ScalarAxis",
                         &bp::ScalarAxis::new().with_range([*lo, *hi]),
+                    )?;
+                }
+                if !legend {
+                    self.log_property(
+                        &path,
+                        "PlotLegend",
+                        &bp::PlotLegend::new().with_visible(false),
                     )?;
                 }
                 if let Some([x0, x1, y0, y1]) = bounds {

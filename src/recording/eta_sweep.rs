@@ -235,7 +235,12 @@ fn layout(ranges: &[[f64; 2]], charts: &[[f64; 4]]) -> Node {
     bp::vertical(vec![
         bp::tabs(vec![
             bp::grid(vec![
-                curves("f_r", KneeCase::Bjk, "BJK f_r [N] per η", ranges[0]),
+                curves(
+                    "f_r",
+                    KneeCase::Bjk,
+                    "BJK f_r [N] per η (light: η = 0, dark: η max; heavy: no exo)",
+                    ranges[0],
+                ),
                 curves("f_r", KneeCase::Pj, "PJ f_r [N] per η", ranges[1]),
                 curves("f_theta", KneeCase::Bjk, "BJK f_θ [N] per η", ranges[2]),
                 curves("tau_a", KneeCase::Bjk, "BJK τ_a [N·m] per η", ranges[4]),
