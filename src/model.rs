@@ -88,11 +88,7 @@ fn require(ok: bool, field: &str, value: f64, allowed: &str) -> Result<(), Input
 /// Rejects NaN and ±inf anywhere in the parameters (TOML allows both).
 fn check_finite(table: &toml::Table, prefix: &str) -> Result<(), InputError> {
     for (k, v) in table {
-        let path = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
+        let path = crate::params::join_key(prefix, k);
         match v {
             toml::Value::Float(f) if !f.is_finite() => {
                 return Err(range_err(&path, *f, "a finite number"));

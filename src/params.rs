@@ -753,6 +753,15 @@ fn nearest<'a>(key: &str, candidates: impl Iterator<Item = &'a str>) -> Option<S
         })
 }
 
+/// `prefix.key`, or `key` at the top level.
+pub(crate) fn join_key(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_owned()
+    } else {
+        format!("{prefix}.{key}")
+    }
+}
+
 /// Allowed strings of the enumerated keys.
 const CHOICES: &[(&str, &[&str])] = &[
     ("knee.r_source", &["eq8", "model3"]),
@@ -767,11 +776,7 @@ fn coerce_types(
     prefix: &str,
 ) -> Result<(), InputError> {
     for (k, v) in table.iter_mut() {
-        let path = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
+        let path = join_key(prefix, k);
         let bad = |v: &toml::Value| InputError::BadValue {
             field: path.clone(),
             value: v.to_string(),
@@ -812,11 +817,7 @@ fn coerce_types(
 /// Checks that every key of a (partial) table exists; `prefix` is the dotted path so far.
 fn check_keys(table: &toml::Table, prefix: &str) -> Result<(), InputError> {
     for (k, v) in table {
-        let path = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
+        let path = join_key(prefix, k);
         let is_section = FIELDS
             .iter()
             .any(|f| f.path.starts_with(&format!("{path}.")));
@@ -841,13 +842,7 @@ fn check_keys(table: &toml::Table, prefix: &str) -> Result<(), InputError> {
                 }?;
                 Some(rest.split('.').next().unwrap_or(rest))
             });
-            let suggestion = nearest(k, siblings).map(|s| {
-                if prefix.is_empty() {
-                    s
-                } else {
-                    format!("{prefix}.{s}")
-                }
-            });
+            let suggestion = nearest(k, siblings).map(|s| join_key(prefix, &s));
             return Err(InputError::UnknownKey {
                 key: path,
                 suggestion,

@@ -128,23 +128,8 @@ pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Res
             )?;
         }
     }
-    for c in KneeCase::ALL {
-        for (name, _, get) in SUMMARY {
-            let path = format!("eta_sweep/summary/{}/{name}", c.key());
-            style_series(
-                rec,
-                &path,
-                &format!("{} {name}", c.label()),
-                style::case_colour(c, true),
-                2.0,
-            )?;
-            let values: Vec<Option<f64>> = runs
-                .iter()
-                .map(|r| get(&r.summary.cases[c as usize]))
-                .collect();
-            out.series_vs_eta(&path, &etas, &values)?;
-        }
-    }
+    let index: Vec<i64> = etas.iter().map(|e| (e * 1000.0).round() as i64).collect();
+    out.summaries("eta_sweep/summary", "eta_g_per_m", &index, runs, true)?;
     for root in ["eta_sweep/chart/bjk", "eta_sweep/chart/pj"] {
         bp::flip_y(rec, root)?;
     }

@@ -172,11 +172,13 @@ impl<'a> Out<'a> {
         Ok(values.len() - kept.len())
     }
 
-    /// Sends a scalar series indexed by η only (`eta_g_per_m` timeline, η in g/m).
-    pub fn series_vs_eta(
+    /// Sends a scalar series on one sequence timeline only (e.g. `eta_g_per_m`, `run`), one
+    /// row per index value; missing and non-finite values are left out.
+    pub fn series_on(
         &self,
         path: &str,
-        etas: &[f64],
+        timeline: &str,
+        index: &[i64],
         values: &[Option<f64>],
     ) -> anyhow::Result<()> {
         let idx: Vec<usize> = (0..values.len())
@@ -185,25 +187,57 @@ impl<'a> Out<'a> {
         if idx.is_empty() {
             return Ok(());
         }
-        let key = |i: usize| (etas[i] * 1000.0).round() as i64;
         for &i in &idx {
             self.capture(|| CapturedRow {
                 entity: path.to_owned(),
                 time: None,
                 theta_mdeg: None,
-                eta_g_per_m: Some(key(i)),
+                eta_g_per_m: (timeline == "eta_g_per_m").then_some(index[i]),
                 value: values[i].unwrap_or_default(),
             });
         }
         self.rec.send_columns(
             path,
             [TimeColumn::new_sequence(
-                "eta_g_per_m",
-                idx.iter().map(|&i| key(i)),
+                rerun::TimelineName::try_new(timeline)
+                    .map_err(|e| anyhow::anyhow!("timeline {timeline}: {e}"))?,
+                idx.iter().map(|&i| index[i]),
             )],
             rerun::Scalars::new(idx.iter().map(|&i| values[i].unwrap_or_default()))
                 .columns_of_unit_batches()?,
         )?;
+        Ok(())
+    }
+
+    /// The per-run summaries of [`eta_sweep::SUMMARY`] for both knees under `root`, one row per
+    /// run on `timeline`; `style` also logs each series' name and colour.
+    pub fn summaries(
+        &self,
+        root: &str,
+        timeline: &str,
+        index: &[i64],
+        runs: &[crate::sweep::RunResult],
+        style: bool,
+    ) -> anyhow::Result<()> {
+        for c in crate::KneeCase::ALL {
+            for (name, _, get) in eta_sweep::SUMMARY {
+                let path = format!("{root}/{}/{name}", c.key());
+                if style {
+                    style_series(
+                        self.rec,
+                        &path,
+                        &format!("{} {name}", c.label()),
+                        style::case_colour(c, true),
+                        2.0,
+                    )?;
+                }
+                let values: Vec<Option<f64>> = runs
+                    .iter()
+                    .map(|r| get(&r.summary.cases[c as usize]))
+                    .collect();
+                self.series_on(&path, timeline, index, &values)?;
+            }
+        }
         Ok(())
     }
 }

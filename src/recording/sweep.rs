@@ -5,10 +5,7 @@
 //!   so shards merged with `rerun rrd merge` line up);
 //! - `sweep/runs/run_<index>/{f_r,f_theta,tau_a}/{bjk,pj}` on `time` and `theta_mdeg`.
 
-use rerun::TimeColumn;
-
 use super::blueprint as bp;
-use super::eta_sweep::SUMMARY;
 use super::style;
 use super::{Out, Timelines, style_series};
 use crate::model::KneeCase;
@@ -28,50 +25,20 @@ pub fn write(
     if first_shard {
         rec.log_static("parameters", &rerun::TextDocument::new(header.to_owned()))?;
     }
-    let run_col = |idx: &[usize]| {
-        TimeColumn::new_sequence("run", idx.iter().map(|&i| runs[i].point.index as i64))
-    };
-    let all: Vec<usize> = (0..runs.len()).collect();
+    let index: Vec<i64> = runs.iter().map(|r| r.point.index as i64).collect();
     for (k, key) in keys.iter().enumerate() {
-        let path = format!("sweep/values/{}", key.replace('.', "/"));
-        rec.send_columns(
-            path.as_str(),
-            [run_col(&all)],
-            rerun::Scalars::new(runs.iter().map(|r| r.point.assignments[k].1))
-                .columns_of_unit_batches()?,
+        let values: Vec<Option<f64>> = runs
+            .iter()
+            .map(|r| Some(r.point.assignments[k].1))
+            .collect();
+        out.series_on(
+            &format!("sweep/values/{}", key.replace('.', "/")),
+            "run",
+            &index,
+            &values,
         )?;
     }
-    for c in KneeCase::ALL {
-        for (name, _, get) in SUMMARY {
-            let path = format!("sweep/summary/{}/{name}", c.key());
-            if first_shard {
-                style_series(
-                    rec,
-                    &path,
-                    &format!("{} {name}", c.label()),
-                    style::case_colour(c, true),
-                    2.0,
-                )?;
-            }
-            let idx: Vec<usize> = all
-                .iter()
-                .copied()
-                .filter(|&i| get(&runs[i].summary.cases[c as usize]).is_some_and(f64::is_finite))
-                .collect();
-            if idx.is_empty() {
-                continue;
-            }
-            rec.send_columns(
-                path.as_str(),
-                [run_col(&idx)],
-                rerun::Scalars::new(
-                    idx.iter()
-                        .map(|&i| get(&runs[i].summary.cases[c as usize]).unwrap_or_default()),
-                )
-                .columns_of_unit_batches()?,
-            )?;
-        }
-    }
+    out.summaries("sweep/summary", "run", &index, runs, first_shard)?;
     for r in runs {
         let Some(curves) = &r.curves else { continue };
         let tl =
