@@ -291,7 +291,6 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
         .copied()
         .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
         .expect("grid");
-    let roll7 = crate::knee::Polynomial::new(cp.model3.eq7_roll.clone());
     Ok(ContactSummary {
         positions,
         model1_ratio_min_max: (
@@ -312,7 +311,7 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
             - eq8.value(0.0),
         model3_s_roll_end: (
             last.s_roll(),
-            -roll7.value(cp.theta_max_deg.to_radians()) * cp.model3.femur_major_mm,
+            contact::eq7_displacements(&cp.model3, cp.theta_max_deg.to_radians()).0,
         ),
     })
 }

@@ -117,6 +117,8 @@ pub struct ContactSample {
     pub rho_femur: f64,
     /// None for a flat tibia.
     pub rho_tibia: Option<f64>,
+    /// The tibia's outward normal at the contact.
+    pub normal: Vector2<f64>,
     pub lambda: f64,
     /// ds_roll/dθ [mm/rad].
     pub ds_roll: f64,
@@ -147,6 +149,11 @@ impl ContactSample {
     pub fn roll_slide_ratio(&self) -> Option<f64> {
         let ratio = self.ds_roll / self.ds_slide;
         (self.ds_slide.abs() > 1e-9 * self.ds_roll.abs() && ratio.is_finite()).then_some(ratio)
+    }
+
+    /// Centre of the femur's osculating circle at the contact, C + ρ_A n_B [mm].
+    pub fn osculating_centre(&self) -> Vector2<f64> {
+        self.contact + self.rho_femur * self.normal
     }
 
     /// Rotation of the femur frame into the tibia frame.
@@ -347,6 +354,7 @@ impl ContactModel {
             initial_contact: rot * ci_body + translation,
             rho_femur: self.femur.speed(s.u_femur),
             rho_tibia: self.tibia.radius_of_curvature(s.u_tibia),
+            normal: self.tibia.normal(s.u_tibia),
             lambda,
             ds_roll: g,
             ds_slide: (1.0 - lambda) * g,
@@ -421,6 +429,19 @@ impl ContactModel {
             norm_length: self.norm_length,
         }
     }
+}
+
+/// The paper's fits Eq. 7a, 7b at θ as (s_roll, s_slide) [mm], in this project's sign
+/// (s_roll > 0 in flexion; the paper's Eq. 7a is negative).
+pub fn eq7_displacements(p: &crate::params::Model3Params, theta: f64) -> (f64, f64) {
+    let (roll, slide) = (
+        Polynomial::new(p.eq7_roll.clone()),
+        Polynomial::new(p.eq7_slide.clone()),
+    );
+    (
+        -p.femur_major_mm * roll.value(theta),
+        p.femur_major_mm * slide.value(theta),
+    )
 }
 
 /// The three models of the paper with MODEL.md §3's defaults and placements.

@@ -76,7 +76,7 @@ fn log_model(
     log_condyle_rows(rec, &root, tl, samples)?;
     // The femur's osculating circle at the contact: centre C + ρ_A n_B.
     let centres = samples.iter().map(|s| {
-        let c = s.contact + s.rho_femur * model.tibia.normal(s.state.u_tibia);
+        let c = s.osculating_centre();
         [c.x as f32, c.y as f32]
     });
     let radii = samples
@@ -143,34 +143,31 @@ pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<()> {
         runs.push(samples);
     }
     // The paper's Eq. 7 fits next to Model 3's integration (our sign: s_roll > 0 in flexion).
-    let r_maj = p.model3.femur_major_mm;
-    let (roll7, slide7) = (
-        Polynomial::new(p.model3.eq7_roll.clone()),
-        Polynomial::new(p.model3.eq7_slide.clone()),
-    );
-    let eq7 = [
+    let fits: Vec<(f64, f64)> = grid
+        .iter()
+        .map(|t| contact::eq7_displacements(&p.model3, *t))
+        .collect();
+    let eq7: [(&str, &str, style::Rgb, fn(&(f64, f64)) -> f64); 2] = [
         (
             "series/model3/s_roll_eq7",
             "Eq. 7a s_roll",
             style::ROLL,
-            -1.0,
-            &roll7,
+            |f| f.0,
         ),
         (
             "series/model3/s_slide_eq7",
             "Eq. 7b s_slide",
             style::SLIDE,
-            1.0,
-            &slide7,
+            |f| f.1,
         ),
     ];
-    for (path, name, c, sign, poly) in eq7 {
+    for (path, name, c, get) in eq7 {
         style_series(rec, path, name, c, 1.0)?;
-        let v: Vec<Option<f64>> = grid
-            .iter()
-            .map(|t| Some(sign * r_maj * poly.value(*t)))
-            .collect();
-        out.series(path, &tl, &v)?;
+        out.series(
+            path,
+            &tl,
+            &fits.iter().map(|f| Some(get(f))).collect::<Vec<_>>(),
+        )?;
     }
     let eq8 = Polynomial::new(model.params.knee.eq8_mm.clone());
     let derived: Vec<Option<f64>> = runs[2]

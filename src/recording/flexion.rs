@@ -187,7 +187,7 @@ fn all_series() -> Vec<Series> {
         style::ROLL,
         2.0,
         "mm/s",
-        |s| s.condyle.map(|c| s.motion.omega * c.ds_roll),
+        |s| s.condyle.map(|c| c.v_roll(s.motion.omega)),
     ));
     v.push(series(
         "contact/v_slide".into(),
@@ -195,7 +195,7 @@ fn all_series() -> Vec<Series> {
         style::SLIDE,
         2.0,
         "mm/s",
-        |s| s.condyle.map(|c| s.motion.omega * c.ds_slide),
+        |s| s.condyle.map(|c| c.v_slide(s.motion.omega)),
     ));
     v
 }
