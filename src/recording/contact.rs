@@ -147,27 +147,14 @@ pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<()> {
         .iter()
         .map(|t| contact::eq7_displacements(&p.model3, *t))
         .collect();
-    let eq7: [(&str, &str, style::Rgb, fn(&(f64, f64)) -> f64); 2] = [
-        (
-            "series/model3/s_roll_eq7",
-            "Eq. 7a s_roll",
-            style::ROLL,
-            |f| f.0,
-        ),
-        (
-            "series/model3/s_slide_eq7",
-            "Eq. 7b s_slide",
-            style::SLIDE,
-            |f| f.1,
-        ),
+    let eq7 = [
+        ("series/model3/s_roll_eq7", "Eq. 7a s_roll", style::ROLL),
+        ("series/model3/s_slide_eq7", "Eq. 7b s_slide", style::SLIDE),
     ];
-    for (path, name, c, get) in eq7 {
+    for (k, (path, name, c)) in eq7.into_iter().enumerate() {
         style_series(rec, path, name, c, 1.0)?;
-        out.series(
-            path,
-            &tl,
-            &fits.iter().map(|f| Some(get(f))).collect::<Vec<_>>(),
-        )?;
+        let v: Vec<Option<f64>> = fits.iter().map(|f| Some([f.0, f.1][k])).collect();
+        out.series(path, &tl, &v)?;
     }
     let eq8 = Polynomial::new(model.params.knee.eq8_mm.clone());
     let derived: Vec<Option<f64>> = runs[2]
