@@ -41,6 +41,13 @@ fn r(x: f64) -> String {
     round_sig(x, DIGITS)
 }
 
+/// The rounded value of a series at time `t` ("missing" where it was left out).
+fn value_at(rows: &[kneesim::SeriesRow], t: f64) -> String {
+    rows.iter()
+        .find(|x| (x.time - t).abs() < 1e-7)
+        .map_or("missing".into(), |x| r(x.value))
+}
+
 /// The flexion snapshot: loads of the four cases at every 5°, at the two phase switches and
 /// either side of θ = 0; r, ṙ, r̈; the largest condition number.
 fn flexion_text(dir: &Path) -> String {
@@ -74,14 +81,7 @@ fn flexion_text(dir: &Path) -> String {
         );
         for (label, t) in &events {
             let th = nearest_time(&theta, *t).expect("sample");
-            let vals: Vec<String> = cols
-                .iter()
-                .map(|c| {
-                    c.iter()
-                        .find(|x| (x.time - t).abs() < 1e-7)
-                        .map_or("missing".into(), |x| r(x.value))
-                })
-                .collect();
+            let vals: Vec<String> = cols.iter().map(|c| value_at(c, *t)).collect();
             let _ = writeln!(
                 out,
                 "{label:<22} | {:.4} | {:>7} | {}",
@@ -99,14 +99,7 @@ fn flexion_text(dir: &Path) -> String {
             .collect();
         let _ = writeln!(out, "{k}: r [mm] | ṙ [mm/s] | r̈ [mm/s²]");
         for (label, t) in events.iter().step_by(2) {
-            let vals: Vec<String> = rr
-                .iter()
-                .map(|c| {
-                    c.iter()
-                        .find(|x| (x.time - t).abs() < 1e-7)
-                        .map_or("missing".into(), |x| r(x.value))
-                })
-                .collect();
+            let vals: Vec<String> = rr.iter().map(|c| value_at(c, *t)).collect();
             let _ = writeln!(out, "{label:<22} | {}", vals.join(" | "));
         }
         let cond = series(&format!("exo/{k}/condition"));
