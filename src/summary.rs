@@ -316,9 +316,17 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
     })
 }
 
+/// A value to `prec` decimals (no "-0.000"), or "singular" where there is none.
 fn opt(v: Option<f64>, w: usize, prec: usize) -> String {
     match v {
-        Some(x) => format!("{x:>w$.prec$}"),
+        Some(x) => {
+            let x = if x.abs() < 0.5 * 10f64.powi(-(prec as i32)) {
+                0.0
+            } else {
+                x
+            };
+            format!("{x:>w$.prec$}")
+        }
         None => format!("{:>w$}", "singular"),
     }
 }
@@ -374,20 +382,20 @@ impl std::fmt::Display for Summary {
             let [b, p] = &r.cases;
             let _ = writeln!(
                 s,
-                "{:<22} {:>9.4} | {:>9.3} {} {:>9.3} {} | {:>9.3} {} {:>9.3} {} | {:>8.3} {} {:>8.3} {}",
+                "{:<22} {:>9.4} | {} {} {} {} | {} {} {} {} | {} {} {} {}",
                 r.label,
                 r.t,
-                b.no_exo.f_r,
+                opt(Some(b.no_exo.f_r), 9, 3),
                 opt(exo(b, |l| l.f_r), 9, 3),
-                p.no_exo.f_r,
+                opt(Some(p.no_exo.f_r), 9, 3),
                 opt(exo(p, |l| l.f_r), 9, 3),
-                b.no_exo.f_theta,
+                opt(Some(b.no_exo.f_theta), 9, 3),
                 opt(exo(b, |l| l.f_theta), 9, 3),
-                p.no_exo.f_theta,
+                opt(Some(p.no_exo.f_theta), 9, 3),
                 opt(exo(p, |l| l.f_theta), 9, 3),
-                b.no_exo.tau_a,
+                opt(Some(b.no_exo.tau_a), 8, 3),
                 opt(exo(b, |l| l.tau_a), 8, 3),
-                p.no_exo.tau_a,
+                opt(Some(p.no_exo.tau_a), 8, 3),
                 opt(exo(p, |l| l.tau_a), 8, 3),
             );
         }
