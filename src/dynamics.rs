@@ -29,6 +29,13 @@ pub struct CalfLoads {
     pub tau_a: f64,
 }
 
+/// The load components: entity name, unit, accessor (the order of Fig. 7a–c).
+pub const LOAD_COMPONENTS: [(&str, &str, fn(&CalfLoads) -> f64); 3] = [
+    ("f_r", "N", |l| l.f_r),
+    ("f_theta", "N", |l| l.f_theta),
+    ("tau_a", "N·m", |l| l.tau_a),
+];
+
 impl Calf {
     /// J = J_O + m r² (about Ci).
     pub fn inertia_about_ci(&self, r: f64) -> f64 {

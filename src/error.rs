@@ -53,16 +53,25 @@ pub enum InputError {
     },
 
     #[error(
-        "trajectory.dt_s = {dt:?} s gives {samples} samples; the recordings would need about \
-         {need_mib:.1} MiB, more than recording.max_output_mib = {limit_mib} MiB: use dt_s >= \
-         {min_dt:.4e} s or raise the limit"
+        "trajectory.dt_s = {dt:?} s gives {samples} samples; the output would need about \
+         {need_mib:.1} MiB, more than recording.max_output_mib = {limit_mib} MiB: {}",
+        match min_dt {
+            Some(d) => format!("use dt_s >= {d:.4e} s or raise the limit"),
+            None => format!(
+                "the parts that do not depend on dt already need {fixed_mib:.1} MiB: raise the \
+                 limit or coarsen contact.step_deg"
+            ),
+        }
     )]
     TooLarge {
         dt: f64,
         samples: u64,
         need_mib: f64,
         limit_mib: f64,
-        min_dt: f64,
+        /// The dt that would fit (None: nothing dt can do).
+        min_dt: Option<f64>,
+        /// Bytes that do not depend on dt [MiB].
+        fixed_mib: f64,
     },
 
     #[error("output directory {path} is not writable: {reason}")]

@@ -6,15 +6,7 @@
 use nalgebra::{Matrix2, Matrix6, Vector2, Vector6};
 use serde::{Deserialize, Serialize};
 
-/// Rotation by +90°: J v = (−v_y, v_x).
-pub fn perp(v: Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(-v.y, v.x)
-}
-
-/// z-component of the planar cross product a × b.
-pub fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
-    a.x * b.y - a.y * b.x
-}
+pub use crate::planar::{cross, perp};
 
 /// A uniform bar: mass ηL, centroidal inertia mL²/12.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -128,12 +120,7 @@ impl Dyad {
     ) -> Result<DyadPosition, Unreachable> {
         let (l1, l2) = (self.l1, self.l2);
         let d = o - self.a;
-        let dist = d.norm();
-        let (min, max) = ((l1 - l2).abs(), l1 + l2);
-        let tol = 1e-12 * max;
-        if dist > max + tol || dist < min - tol || dist == 0.0 {
-            return Err(Unreachable { ao: dist, min, max });
-        }
+        let (dist, min, max) = self.reach(o)?;
         // Triangle height from Heron's factors, 4D²h² = (max−D)(max+D)(D−min)(D+min): accurate
         // near the straight (tangent) posture where max − D is tiny.
         let h2 = (max - dist).max(0.0) * (max + dist) * (dist - min).max(0.0) * (dist + min);
@@ -149,6 +136,18 @@ impl Dyad {
             k2
         };
         Ok(self.position_from_knee(o, k))
+    }
+
+    /// |AO| and the reachable range [|L₁ − L₂|, L₁ + L₂] (with a 10⁻¹² relative tolerance for
+    /// the straight posture), or why O cannot be reached.
+    pub fn reach(&self, o: Vector2<f64>) -> Result<(f64, f64, f64), Unreachable> {
+        let dist = (o - self.a).norm();
+        let (min, max) = ((self.l1 - self.l2).abs(), self.l1 + self.l2);
+        let tol = 1e-12 * max;
+        if dist > max + tol || dist < min - tol || dist == 0.0 {
+            return Err(Unreachable { ao: dist, min, max });
+        }
+        Ok((dist, min, max))
     }
 
     /// Unit vectors and bend for a given K.
@@ -271,7 +270,7 @@ impl Dyad {
     }
 
     /// Self-check: each link's Newton–Euler residual with the solved forces, evaluated from the
-    /// physical equations (not the matrix): |m a − ΣF − m g| [N] and |I ω̇ − ΣM| [N·m] per link.
+    /// physical equations (not the matrix): |m a − ΣF − m g| + |I ω̇ − ΣM|/L₁ per link [N].
     pub fn residuals(
         &self,
         p: &DyadPosition,

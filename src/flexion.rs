@@ -72,6 +72,15 @@ impl CondyleTrack {
     }
 }
 
+/// Spacing of the condyle's integration nodes [s]: fine enough that the cubic Hermite dense
+/// output in between is exact to rounding (Δθ ≤ 0.08° at the default speed).
+pub const CONDYLE_NODE_DT: f64 = 1e-3;
+
+/// Samples between the condyle's integration nodes (at least 1).
+fn condyle_stride(m: &Model) -> usize {
+    ((CONDYLE_NODE_DT / m.grid.dt()).round() as usize).max(1)
+}
+
 /// Samples per scene frame: `recording.scene_dt_s` over the grid's dt (at least 1).
 pub fn scene_stride(m: &Model) -> usize {
     ((m.params.recording.scene_dt_s / m.grid.dt()).round() as usize).max(1)
@@ -86,14 +95,15 @@ pub struct FlexionRun<'m> {
 }
 
 impl<'m> FlexionRun<'m> {
-    /// A run from t = 0; `with_condyle` also integrates the Model 3 contact at every sample.
+    /// A run from t = 0; `with_condyle` also follows the Model 3 contact (integrated at nodes
+    /// at most 1 ms apart, cubic Hermite dense output in between).
     pub fn new(model: &'m Model, with_condyle: bool) -> anyhow::Result<Self> {
         let mut k_prev = [Vector2::zeros(); 2];
         for (i, k) in k_prev.iter_mut().enumerate() {
             *k = initial_knee(model, i)?;
         }
         let condyle = if with_condyle {
-            Some(CondyleTrack::new(model, scene_stride(model))?)
+            Some(CondyleTrack::new(model, condyle_stride(model))?)
         } else {
             None
         };
@@ -170,20 +180,7 @@ fn unreachable_error(
     motion: &Motion,
     u: crate::exoskeleton::Unreachable,
 ) -> anyhow::Error {
-    crate::error::InputError::Unreachable {
-        posture: format!(
-            "θ = {:.3}° (t = {:.4} s) with the {} knee",
-            motion.theta.to_degrees(),
-            motion.t,
-            KneeCase::ALL[case].label()
-        ),
-        ao_m: u.ao,
-        l1_m: m.dyads[case].l1,
-        l2_m: m.dyads[case].l2,
-        min_m: u.min,
-        max_m: u.max,
-    }
-    .into()
+    crate::model::unreachable(&m.dyads[case], KneeCase::ALL[case], motion, u).into()
 }
 
 /// K at t = 0, traced by continuity back from the fitting (K = Ci at θ_align).
@@ -280,7 +277,7 @@ impl FlexionSummary {
                     sum.f_r_before_zero = exo_f_r;
                     sum.f_r_no_exo_before_zero = Some(c.no_exo.f_r);
                     sum.theta_before_zero = Some(th);
-                } else if th > ZERO_TOL && !self.after_done {
+                } else if th > ZERO_TOL && !self.after_done && sum.theta_before_zero.is_some() {
                     sum.f_r_after_zero = exo_f_r;
                     sum.f_r_no_exo_after_zero = Some(c.no_exo.f_r);
                     sum.theta_after_zero = Some(th);

@@ -16,6 +16,7 @@ pub mod flexion;
 pub mod knee;
 pub mod model;
 pub mod params;
+pub mod planar;
 pub mod trajectory;
 
 pub use error::InputError;

@@ -37,6 +37,28 @@ impl KneeCase {
     }
 }
 
+/// The error for a posture the dyad cannot reach.
+pub fn unreachable(
+    dyad: &Dyad,
+    case: KneeCase,
+    m: &crate::trajectory::Motion,
+    u: crate::exoskeleton::Unreachable,
+) -> InputError {
+    InputError::Unreachable {
+        posture: format!(
+            "θ = {:.3}° (t = {:.4} s) with the {} knee",
+            m.theta.to_degrees(),
+            m.t,
+            case.label()
+        ),
+        ao_m: u.ao,
+        l1_m: dyad.l1,
+        l2_m: dyad.l2,
+        min_m: u.min,
+        max_m: u.max,
+    }
+}
+
 /// The most samples a run may have.
 pub const MAX_SAMPLES: usize = 100_000_000;
 
@@ -237,16 +259,16 @@ impl Params {
             "above 0, at most 180",
         )?;
         require(
-            c.step_deg > 0.0 && c.step_deg <= 15.0,
+            (0.001..=15.0).contains(&c.step_deg),
             "contact.step_deg",
             c.step_deg,
-            "> 0, at most 15",
+            "0.001 to 15",
         )?;
         require(
-            c.snapshot_every_deg > 0.0,
+            c.snapshot_every_deg >= 1.0,
             "contact.snapshot_every_deg",
             c.snapshot_every_deg,
-            "> 0",
+            ">= 1",
         )?;
         require(c.r0_mm > 0.0, "contact.r0_mm", c.r0_mm, "> 0")?;
         let m1 = &c.model1;
@@ -326,13 +348,13 @@ impl Params {
             &format!(">= eta_min_kg_per_m = {}", s.eta_min_kg_per_m),
         )?;
         require(
-            s.eta_step_kg_per_m > 0.0
+            s.eta_step_kg_per_m >= 0.001
                 && ((s.eta_max_kg_per_m - s.eta_min_kg_per_m) / s.eta_step_kg_per_m + 1e-9).floor()
                     + 1.0
                     <= 1000.0,
             "eta_sweep.eta_step_kg_per_m",
             s.eta_step_kg_per_m,
-            "> 0, at most 1000 runs",
+            ">= 0.001 (the entity names resolve 1 g/m), at most 1000 runs",
         )?;
         let r = &self.recording;
         require(
@@ -524,9 +546,10 @@ impl Model {
                 let r = knee.radial(m.theta).r;
                 if r.is_nan() || r <= 0.0 {
                     return Err(range_err(
-                        match case {
-                            KneeCase::Bjk => "knee.eq8_mm",
-                            KneeCase::Pj => "knee.r_pj_mm",
+                        match (case, self.params.knee.r_source) {
+                            (KneeCase::Bjk, RSource::Eq8) => "knee.eq8_mm",
+                            (KneeCase::Bjk, RSource::Model3) => "knee.r_source",
+                            (KneeCase::Pj, _) => "knee.r_pj_mm",
                         },
                         r * 1e3,
                         format!(
@@ -536,25 +559,8 @@ impl Model {
                         ),
                     ));
                 }
-                let o = r * crate::knee::e_r(m.theta);
-                let ao = (o - dyad.a).norm();
-                let (min, max) = ((dyad.l1 - dyad.l2).abs(), dyad.l1 + dyad.l2);
-                let tol = 1e-12 * max;
-                if ao > max + tol || ao < min - tol {
-                    return Err(InputError::Unreachable {
-                        posture: format!(
-                            "θ = {:.3}° (t = {:.4} s) with the {} knee",
-                            m.theta.to_degrees(),
-                            m.t,
-                            case.label()
-                        ),
-                        ao_m: ao,
-                        l1_m: dyad.l1,
-                        l2_m: dyad.l2,
-                        min_m: min,
-                        max_m: max,
-                    });
-                }
+                dyad.reach(r * crate::knee::e_r(m.theta))
+                    .map_err(|u| unreachable(dyad, *case, &m, u))?;
             }
         }
         Ok(())

@@ -387,12 +387,12 @@ pub const FIELDS: &[FieldDoc] = &[
     FieldDoc {
         path: "contact.step_deg",
         doc: "output spacing of the contact scenario",
-        range: "> 0, at most 15",
+        range: "0.001 to 15",
     },
     FieldDoc {
         path: "contact.snapshot_every_deg",
         doc: "femoral outline snapshots every this many degrees (Fig. 4a)",
-        range: "> 0",
+        range: ">= 1",
     },
     FieldDoc {
         path: "contact.initial_contact_x_mm",
@@ -477,7 +477,7 @@ pub const FIELDS: &[FieldDoc] = &[
     FieldDoc {
         path: "eta_sweep.eta_step_kg_per_m",
         doc: "η spacing of eta_sweep.rrd",
-        range: "> 0, at most 1000 runs",
+        range: ">= 0.001, at most 1000 runs",
     },
     FieldDoc {
         path: "recording.scene_dt_s",

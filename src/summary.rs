@@ -33,8 +33,9 @@ pub struct LoadRow {
 pub struct ZeroCrossing {
     pub eta: f64,
     pub paper: (f64, f64),
-    pub theta_before_deg: f64,
-    pub theta_after_deg: f64,
+    /// The samples either side of θ = 0 (None: the motion does not cross 0).
+    pub theta_before_deg: Option<f64>,
+    pub theta_after_deg: Option<f64>,
     /// [BJK, PJ] (before, after) with the exoskeleton; None where singular.
     pub exo: [(Option<f64>, Option<f64>); 2],
     /// The same with K nearest Ci at every sample (the alternative assembly reading).
@@ -49,10 +50,12 @@ pub struct ContactSummary {
     pub positions: Vec<(f64, [f64; 3])>,
     /// Model 1's s_roll/s_slide (constant by construction, read back from the integration).
     pub model1_ratio_min_max: (f64, f64),
-    /// Model 3: s_roll/s_slide over the whole range = mean v_roll / mean v_slide at constant ω.
+    /// Model 3: Δs_roll/Δs_slide over the whole range = mean v_roll / mean v_slide at constant ω.
     pub model3_ratio_of_means: f64,
+    /// Model 3: s_roll/s_slide at the last angle (both counted from θ = 0).
+    pub model3_ratio_at_end: f64,
     /// Model 3: median of the pointwise v_roll/v_slide on the output grid (where defined).
-    pub model3_median_ratio: f64,
+    pub model3_median_ratio: Option<f64>,
     /// Model 3: v_roll/v_slide at θ = 0.
     pub model3_ratio_at_zero: f64,
     /// Model 3: the θ range where v_slide < 0 (forward sliding) [deg].
@@ -61,8 +64,10 @@ pub struct ContactSummary {
     pub model2_negative_from_deg: Option<f64>,
     /// Model 3 contact x stays ≥ 0 over the range.
     pub model3_min_x: f64,
-    /// max |r_derived − r_Eq8| [mm] and where [deg].
+    /// max |r_derived − r_Eq8| [mm] and where [deg], over the contact scenario's range.
     pub max_r_difference_mm: (f64, f64),
+    /// The same over the flexion's range (θ_start to θ_end).
+    pub max_r_difference_flexion_mm: (f64, f64),
     /// r_derived − r_Eq8 at θ = 0 [mm].
     pub r_difference_at_zero_mm: f64,
     /// Model 3's s_roll at θ_max from the integration and from Eq. 7a [mm].
@@ -185,8 +190,8 @@ fn zero_crossing(base: &Params, eta: f64, paper: (f64, f64)) -> anyhow::Result<Z
     Ok(ZeroCrossing {
         eta,
         paper,
-        theta_before_deg: b.theta_before_zero.unwrap_or(f64::NAN).to_degrees(),
-        theta_after_deg: b.theta_after_zero.unwrap_or(f64::NAN).to_degrees(),
+        theta_before_deg: b.theta_before_zero.map(f64::to_degrees),
+        theta_after_deg: b.theta_after_zero.map(f64::to_degrees),
         exo: pick(&cont, |c| (c.f_r_before_zero, c.f_r_after_zero)),
         exo_nearest_ci: pick(&near, |c| (c.f_r_before_zero, c.f_r_after_zero)),
         no_exo: pick(&cont, |c| {
@@ -268,9 +273,12 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
     let m3 = &runs[2];
     let (first, last) = (m3.first().expect("grid"), m3.last().expect("grid"));
     let ratio_of_means = (last.s_roll() - first.s_roll()) / (last.s_slide() - first.s_slide());
-    let mut pointwise: Vec<f64> = m3.iter().filter_map(|s| s.roll_slide_ratio()).collect();
+    let mut pointwise: Vec<f64> = contact::roll_slide_ratios(m3)
+        .into_iter()
+        .flatten()
+        .collect();
     pointwise.sort_by(f64::total_cmp);
-    let median = pointwise[pointwise.len() / 2];
+    let median = pointwise.get(pointwise.len() / 2).copied();
     let zero = models[2].sample(&models[2].initial_state());
     let backward: Vec<f64> = m3
         .iter()
@@ -286,11 +294,17 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
             (r - eq8.value(s.state.theta), s.state.theta.to_degrees())
         })
         .collect();
-    let max_diff = diffs
-        .iter()
-        .copied()
-        .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
-        .expect("grid");
+    let largest = |lo: f64, hi: f64| {
+        diffs
+            .iter()
+            .copied()
+            .filter(|(_, deg)| *deg >= lo - 1e-9 && *deg <= hi + 1e-9)
+            .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
+            .map_or((0.0, f64::NAN), |(d, deg)| (d.abs(), deg))
+    };
+    let max_diff = largest(f64::NEG_INFINITY, f64::INFINITY);
+    let t = &p.trajectory;
+    let max_diff_flexion = largest(t.theta_start_deg, t.theta_end_deg);
     Ok(ContactSummary {
         positions,
         model1_ratio_min_max: (
@@ -298,12 +312,14 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
             ratios1.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         ),
         model3_ratio_of_means: ratio_of_means,
+        model3_ratio_at_end: last.s_roll() / last.s_slide(),
         model3_median_ratio: median,
         model3_ratio_at_zero: zero.roll_slide_ratio().unwrap_or(f64::NAN),
         model3_forward_sliding_deg: backward.first().zip(backward.last()).map(|(a, b)| (*a, *b)),
         model2_negative_from_deg: first_zero(&models[1], &grid, &xs2)?.map(f64::to_degrees),
         model3_min_x: m3.iter().map(|s| s.contact.x).fold(f64::INFINITY, f64::min),
-        max_r_difference_mm: (max_diff.0.abs(), max_diff.1),
+        max_r_difference_mm: max_diff,
+        max_r_difference_flexion_mm: max_diff_flexion,
         r_difference_at_zero_mm: models[2]
             .derived_radial(&models[2].initial_state())
             .expect("Model 3")
@@ -419,8 +435,14 @@ impl std::fmt::Display for Summary {
             "BJK without exo"
         );
         for z in &self.zero_crossings {
-            let pair =
-                |p: (Option<f64>, Option<f64>)| format!("({}, {})", opt(p.0, 9, 2), opt(p.1, 9, 2));
+            let crosses = z.theta_before_deg.is_some() && z.theta_after_deg.is_some();
+            let pair = |p: (Option<f64>, Option<f64>)| {
+                if crosses {
+                    format!("({}, {})", opt(p.0, 9, 2), opt(p.1, 9, 2))
+                } else {
+                    "n/a".to_owned()
+                }
+            };
             let _ = writeln!(
                 s,
                 "{:>10.2} {:>18} | {:>22} | {:>22} | {:>22} | {:>22}",
@@ -432,12 +454,20 @@ impl std::fmt::Display for Summary {
                 pair(z.no_exo[0]),
             );
         }
-        if let Some(z) = self.zero_crossings.first() {
-            let _ = writeln!(
-                s,
-                "samples at θ = {:.5}° and {:.5}°; PJ's f_r there scales like 1/sin θ, so it depends on dt",
-                z.theta_before_deg, z.theta_after_deg
-            );
+        match self
+            .zero_crossings
+            .first()
+            .map(|z| (z.theta_before_deg, z.theta_after_deg))
+        {
+            Some((Some(a), Some(b))) => {
+                let _ = writeln!(
+                    s,
+                    "samples at θ = {a:.5}° and {b:.5}°; PJ's f_r there scales like 1/sin θ, so it depends on dt"
+                );
+            }
+            _ => {
+                let _ = writeln!(s, "the motion does not cross θ = 0: n/a");
+            }
         }
         let _ = writeln!(s);
         let fs = &self.flexion;
@@ -474,8 +504,12 @@ impl std::fmt::Display for Summary {
         );
         let _ = writeln!(
             s,
-            "Model 3 average v_roll/v_slide = mean v_roll / mean v_slide over the range (= s_roll/s_slide at the end): {:.3}; median of the pointwise ratio: {:.3}; at θ = 0: {:.3} (paper: 1.69)",
-            c.model3_ratio_of_means, c.model3_median_ratio, c.model3_ratio_at_zero
+            "Model 3 average v_roll/v_slide = mean v_roll / mean v_slide over the whole range (Δs_roll/Δs_slide): {:.3}; s_roll/s_slide at the last angle: {:.3}; median of the pointwise ratio: {}; at θ = 0: {:.3} (paper: 1.69)",
+            c.model3_ratio_of_means,
+            c.model3_ratio_at_end,
+            c.model3_median_ratio
+                .map_or("undefined".to_owned(), |m| format!("{m:.3}")),
+            c.model3_ratio_at_zero
         );
         if let Some((a, b)) = c.model3_forward_sliding_deg {
             let _ = writeln!(
@@ -492,8 +526,12 @@ impl std::fmt::Display for Summary {
         );
         let _ = writeln!(
             s,
-            "largest |r_derived − r_Eq8| = {:.4} mm at θ = {:.2}° ({:.4} mm at θ = 0)",
-            c.max_r_difference_mm.0, c.max_r_difference_mm.1, c.r_difference_at_zero_mm
+            "largest |r_derived − r_Eq8| = {:.4} mm at θ = {:.2}° over the contact range, {:.4} mm at θ = {:.2}° over the flexion ({:.4} mm at θ = 0)",
+            c.max_r_difference_mm.0,
+            c.max_r_difference_mm.1,
+            c.max_r_difference_flexion_mm.0,
+            c.max_r_difference_flexion_mm.1,
+            c.r_difference_at_zero_mm
         );
         let _ = writeln!(
             s,

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use crate::dynamics::CalfLoads;
+use crate::dynamics::LOAD_COMPONENTS;
 use crate::error::InputError;
 use crate::flexion::{FlexionRun, FlexionSummary};
 use crate::model::{KneeCase, Model};
@@ -123,8 +123,6 @@ pub struct RunResult {
     pub curves: Option<Curves>,
 }
 
-const LOAD_FNS: [fn(&CalfLoads) -> f64; 3] = [|l| l.f_r, |l| l.f_theta, |l| l.tau_a];
-
 /// Builds and validates the model of every point before any work starts.
 pub fn models(base: &Params, points: &[SweepPoint]) -> Result<Vec<Model>, InputError> {
     points
@@ -166,7 +164,7 @@ pub fn run_one(model: &Model, point: SweepPoint, keep_curves: bool) -> anyhow::R
                 c.theta.push(s.motion.theta);
                 for case in KneeCase::ALL {
                     let exo = s.case(case).exo.as_ref().ok();
-                    for (j, f) in LOAD_FNS.iter().enumerate() {
+                    for (j, (_, _, f)) in LOAD_COMPONENTS.iter().enumerate() {
                         c.loads[case as usize][j].push(exo.map(|e| f(&e.loads)));
                     }
                 }
@@ -250,15 +248,4 @@ pub fn eta_values(p: &Params) -> Vec<f64> {
     (0..=n)
         .map(|i| s.eta_min_kg_per_m + s.eta_step_kg_per_m * i as f64)
         .collect()
-}
-
-/// The η sweep of a model, with load curves, in η order.
-pub fn eta_sweep(model: &Model) -> anyhow::Result<Vec<RunResult>> {
-    let axis = SweepAxis {
-        key: "exo.eta_kg_per_m",
-        values: eta_values(&model.params),
-    };
-    let points = grid(&[axis]);
-    let models = models(&model.params, &points)?;
-    run_all(&models, &points, true, &|| {})
 }

@@ -361,13 +361,16 @@ mod validate {
             => "contact.theta_max_deg" = "190", allowed ["180"];
         /// A zero output spacing.
         contact_step_zero: [("contact.step_deg", "0")]
-            => "contact.step_deg" = "0", allowed ["> 0", "15"];
+            => "contact.step_deg" = "0", allowed ["0.001 to 15"];
+        /// A spacing so fine that the grid would not fit in memory.
+        contact_step_too_fine: [("contact.step_deg", "1e-9")]
+            => "contact.step_deg" = "1e-9", allowed ["0.001 to 15"];
         /// An output spacing above 15°.
         contact_step_too_large: [("contact.step_deg", "20")]
-            => "contact.step_deg" = "20", allowed ["at most 15"];
+            => "contact.step_deg" = "20", allowed ["0.001 to 15"];
         /// Snapshots every 0°.
         snapshot_every_zero: [("contact.snapshot_every_deg", "0")]
-            => "contact.snapshot_every_deg" = "0", allowed ["> 0"];
+            => "contact.snapshot_every_deg" = "0", allowed [">= 1"];
         /// O at the tibial ellipse's centre.
         r0_zero: [("contact.r0_mm", "0")]
             => "contact.r0_mm" = "0", allowed ["> 0"];
@@ -436,7 +439,7 @@ mod validate {
             => "eta_sweep.eta_max_kg_per_m" = "0.5", allowed [">= eta_min_kg_per_m = 1"];
         /// A zero η step.
         eta_sweep_step_zero: [("eta_sweep.eta_step_kg_per_m", "0")]
-            => "eta_sweep.eta_step_kg_per_m" = "0", allowed ["> 0"];
+            => "eta_sweep.eta_step_kg_per_m" = "0", allowed [">= 0.001"];
         /// 0 to 2 kg/m every 0.0001 kg/m is 20001 runs.
         eta_sweep_too_many_runs: [("eta_sweep.eta_step_kg_per_m", "0.0001")]
             => "eta_sweep.eta_step_kg_per_m" = "0.0001", allowed ["at most 1000 runs"];
@@ -1009,12 +1012,13 @@ mod output {
             need_mib,
             limit_mib,
             min_dt,
+            ..
         } = e
         else {
             panic!("expected TooLarge, got {e:?}");
         };
         assert_eq!((dt, samples, limit_mib), (5e-7, 4_000_001, 8192.0));
-        assert!(need_mib > limit_mib && min_dt > dt);
+        assert!(need_mib > limit_mib && min_dt.is_some_and(|m| m > dt));
         let msg = e.to_string();
         for part in [
             "trajectory.dt_s",
@@ -1047,15 +1051,27 @@ mod output {
         );
     }
 
+    /// When what does not depend on dt is already too large, no dt is suggested.
+    #[test]
+    fn no_dt_is_suggested_when_dt_cannot_help() {
+        let p = params(&[("recording.max_output_mib", "1")]);
+        let e = check_size(&p, &[RecordingKind::Contact]).expect_err("contact.rrd alone is ~3 MiB");
+        assert!(matches!(e, InputError::TooLarge { min_dt: None, .. }), "{e:?}");
+        let msg = e.to_string();
+        assert!(msg.contains("contact.step_deg") && !msg.contains("dt_s >="), "{msg}");
+    }
+
     /// "use dt_s >= X": X must actually fit.
     #[test]
     fn suggested_dt_fits() {
         let mut p = params(&[("recording.max_output_mib", "1")]);
         let model = Model::new(p.clone()).unwrap();
-        let Err(InputError::TooLarge { min_dt, .. }) =
-            check_size(&model.params, &[RecordingKind::Flexion])
+        let Err(InputError::TooLarge {
+            min_dt: Some(min_dt),
+            ..
+        }) = check_size(&model.params, &[RecordingKind::Flexion])
         else {
-            panic!("expected TooLarge");
+            panic!("expected TooLarge with a suggested dt");
         };
         p.set("dt", &format!("{min_dt:?}")).unwrap();
         let model = Model::new(p).unwrap();
@@ -1749,9 +1765,11 @@ proptest! {
 /// lengths, J_O, gravity, Eq. 8 scaling, PJ radius, fitting posture, assembly, r(θ) source and
 /// the trajectory (mostly coarse dt).
 fn plausible_params() -> impl Strategy<Value = Params> {
+    // Mostly within the range Model 3's sliding law reaches (about −12° to 132°), sometimes
+    // beyond it, where the rejection is checked independently.
     let trajectory = (
-        -30.0..30.0f64,
-        10.0..150.0f64,
+        -16.0..30.0f64,
+        10.0..125.0f64,
         0.1..1.5f64,
         prop_oneof![1 => Just(0.0), 4 => 0.0..1.5f64],
         0.1..1.5f64,

@@ -162,16 +162,8 @@ impl ContactSample {
     }
 }
 
-/// Planar rotation by θ (counter-clockwise).
-pub fn rotation(theta: f64) -> Matrix2<f64> {
-    let (s, c) = theta.sin_cos();
-    Matrix2::new(c, -s, s, c)
-}
-
-/// Rotation by +90°: J v = (−v_y, v_x).
-fn perp(v: Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(-v.y, v.x)
-}
+use crate::planar::perp;
+pub use crate::planar::rotation;
 
 /// Errors of the integration (a law that stops the contact, or a failed step).
 #[derive(Debug, thiserror::Error)]
@@ -428,6 +420,26 @@ impl ContactModel {
             calf_centre: self.calf_centre.map(|o| Vector2::new(2.0 * x0 - o.x, o.y)),
             norm_length: self.norm_length,
         }
+    }
+}
+
+/// v_roll/v_slide per sample, missing where it is undefined: where v_slide vanishes and at the
+/// two samples either side of each sign change of v_slide (the ratio passes through ±∞ between
+/// them).
+pub fn roll_slide_ratios(samples: &[ContactSample]) -> Vec<Option<f64>> {
+    (0..samples.len())
+        .map(|i| roll_slide_ratio_at(samples, i))
+        .collect()
+}
+
+/// One element of [`roll_slide_ratios`].
+pub fn roll_slide_ratio_at(samples: &[ContactSample], i: usize) -> Option<f64> {
+    let flips = |a: usize, b: usize| samples[a].ds_slide.signum() != samples[b].ds_slide.signum();
+    let near_flip = (i > 0 && flips(i - 1, i)) || (i + 1 < samples.len() && flips(i, i + 1));
+    if near_flip {
+        None
+    } else {
+        samples[i].roll_slide_ratio()
     }
 }
 

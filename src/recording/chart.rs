@@ -57,7 +57,10 @@ pub fn log_chart(
     let (mut y0, mut y1) = all
         .iter()
         .fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    if x1.is_nan() || x1 <= x0 {
+    if !x0.is_finite() || !x1.is_finite() {
+        // No finite point at all (e.g. every sample singular): an empty chart on [0, 1].
+        (x0, x1) = (0.0, 1.0);
+    } else if x1 <= x0 {
         x0 -= 0.5;
         x1 += 0.5;
     }

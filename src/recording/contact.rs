@@ -8,21 +8,27 @@ use crate::contact::{self, ContactModel, ContactSample};
 use crate::knee::Polynomial;
 use crate::model::Model;
 
-/// Series per model: name, unit, display suffix, accessor (ω in rad/s as the second argument).
-type Get = fn(&ContactSample, f64) -> Option<f64>;
+/// Series per model: name, unit, display suffix, accessor (samples, index, ω in rad/s).
+type Get = fn(&[ContactSample], usize, f64) -> Option<f64>;
 const MODEL_SERIES: [(&str, &str, &str, Get); 9] = [
-    ("contact_x", "mm", "contact x", |s, _| Some(s.contact.x)),
-    ("s_roll", "mm", "s_roll", |s, _| Some(s.s_roll())),
-    ("s_slide", "mm", "s_slide", |s, _| Some(s.s_slide())),
-    ("v_roll", "mm/s", "v_roll", |s, w| Some(s.v_roll(w))),
-    ("v_slide", "mm/s", "v_slide", |s, w| Some(s.v_slide(w))),
-    ("roll_slide_ratio", "1", "v_roll/v_slide", |s, _| {
-        s.roll_slide_ratio()
+    ("contact_x", "mm", "contact x", |s, i, _| {
+        Some(s[i].contact.x)
     }),
-    ("rho_a", "mm", "ρ_A", |s, _| Some(s.rho_femur)),
-    ("s_roll_norm", "1", "s_roll/r_maj", |s, _| Some(s.s_roll())),
-    ("s_slide_norm", "1", "s_slide/r_maj", |s, _| {
-        Some(s.s_slide())
+    ("s_roll", "mm", "s_roll", |s, i, _| Some(s[i].s_roll())),
+    ("s_slide", "mm", "s_slide", |s, i, _| Some(s[i].s_slide())),
+    ("v_roll", "mm/s", "v_roll", |s, i, w| Some(s[i].v_roll(w))),
+    ("v_slide", "mm/s", "v_slide", |s, i, w| {
+        Some(s[i].v_slide(w))
+    }),
+    ("roll_slide_ratio", "1", "v_roll/v_slide", |s, i, _| {
+        contact::roll_slide_ratio_at(s, i)
+    }),
+    ("rho_a", "mm", "ρ_A", |s, i, _| Some(s[i].rho_femur)),
+    ("s_roll_norm", "1", "s_roll/r_maj", |s, i, _| {
+        Some(s[i].s_roll())
+    }),
+    ("s_slide_norm", "1", "s_slide/r_maj", |s, i, _| {
+        Some(s[i].s_slide())
     }),
 ];
 
@@ -107,7 +113,8 @@ fn log_model(
         };
         let values: Vec<Option<f64>> = samples
             .iter()
-            .map(|s| get(s, omega).map(|v| v * scale))
+            .enumerate()
+            .map(|(k, _)| get(samples, k, omega).map(|v| v * scale))
             .collect();
         let (c, w) = match name {
             "s_roll" | "v_roll" | "s_roll_norm" if i == 2 => (style::ROLL, 2.0),
@@ -177,7 +184,7 @@ pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<()> {
     )?;
     let mut ratios: Vec<f64> = runs
         .iter()
-        .flat_map(|r| r.iter().filter_map(|s| s.roll_slide_ratio()))
+        .flat_map(|r| contact::roll_slide_ratios(r).into_iter().flatten())
         .collect();
     bp::send(
         rec,

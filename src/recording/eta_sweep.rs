@@ -13,12 +13,12 @@ use super::{SchemaEntry, Timelines, entry, robust_range, style_series};
 use crate::flexion::CaseSummary;
 use crate::model::{KneeCase, Model};
 use crate::summary::PAPER_ZERO_CROSSING;
-use crate::sweep::RunResult;
+use crate::sweep::{self, RunResult};
 
 /// Scalar series logged per η run (size estimate): 3 loads × 2 knees.
 pub const SERIES_PER_RUN: usize = 6;
 
-const LOADS: [(&str, &str); 3] = [("f_r", "N"), ("f_theta", "N"), ("tau_a", "N·m")];
+use crate::dynamics::LOAD_COMPONENTS as LOADS;
 
 type SummaryGet = fn(&CaseSummary) -> Option<f64>;
 
@@ -41,7 +41,7 @@ pub fn eta_key(eta: f64) -> String {
 /// The file's entities.
 pub fn schema(etas: &[f64]) -> Vec<SchemaEntry> {
     let mut v = Vec::new();
-    for (load, unit) in LOADS {
+    for (load, unit, _) in LOADS {
         for c in KneeCase::ALL {
             for e in etas {
                 v.push(entry(
@@ -75,45 +75,54 @@ fn shade(c: style::Rgb, t: f64) -> style::Rgb {
     c.map(|v| (255.0 - (255.0 - f64::from(v)) * (0.25 + 0.75 * t)).round() as u8)
 }
 
-/// Writes the η-sweep recording from the runs (in η order).
-pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Result<()> {
+/// Values kept per curve for the plots' initial Y ranges.
+const RANGE_SAMPLES: usize = 4000;
+
+/// Writes the η-sweep recording. The runs go in batches of one per core: each batch's curves are
+/// logged and dropped before the next starts, so memory stays bounded at small dt.
+pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<()> {
     let rec = out.rec;
     super::log_parameters(
         rec,
         model,
         "eta_sweep.rrd, the flexion for a range of η (Sec. 3.2, obs. 3)",
     )?;
-    let etas: Vec<f64> = runs.iter().map(|r| r.point.assignments[0].1).collect();
-    let n = runs.len().max(2) as f64 - 1.0;
-    for (k, run) in runs.iter().enumerate() {
-        let curves = run.curves.as_ref().expect("the η sweep keeps curves");
-        let tl =
-            Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
-        for (j, (load, _)) in LOADS.iter().enumerate() {
-            for c in KneeCase::ALL {
-                let path = format!("eta_sweep/curves/{load}/{}/{}", c.key(), eta_key(etas[k]));
-                let name = format!("{} η = {:.2}", c.label(), etas[k]);
-                style_series(
-                    rec,
-                    &path,
-                    &name,
-                    shade(style::case_colour(c, true), k as f64 / n),
-                    1.5,
-                )?;
-                out.series(&path, &tl, &curves.loads[c as usize][j])?;
+    let etas = sweep::eta_values(&model.params);
+    let points = sweep::grid(&[sweep::SweepAxis {
+        key: "exo.eta_kg_per_m",
+        values: etas.clone(),
+    }]);
+    let models = sweep::models(&model.params, &points)?;
+    let n = etas.len().max(2) as f64 - 1.0;
+    let mut runs: Vec<RunResult> = Vec::with_capacity(etas.len());
+    // Per (load, case): a decimated copy of every curve, for the plots' Y ranges.
+    let mut range_values: Vec<Vec<f64>> = vec![Vec::new(); LOADS.len() * 2];
+    let batch = rayon::current_num_threads().max(1);
+    for (ms, ps) in models.chunks(batch).zip(points.chunks(batch)) {
+        for mut run in sweep::run_all(ms, ps, true, &|| {})? {
+            let k = run.point.index;
+            let curves = run.curves.take().expect("the η sweep keeps curves");
+            let tl =
+                Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
+            let step = (curves.t.len() / RANGE_SAMPLES).max(1);
+            for (j, (load, _, _)) in LOADS.iter().enumerate() {
+                for c in KneeCase::ALL {
+                    let path = format!("eta_sweep/curves/{load}/{}/{}", c.key(), eta_key(etas[k]));
+                    let name = format!("{} η = {:.2}", c.label(), etas[k]);
+                    let colour = shade(style::case_colour(c, true), k as f64 / n);
+                    style_series(rec, &path, &name, colour, 1.5)?;
+                    let values = &curves.loads[c as usize][j];
+                    out.series(&path, &tl, values)?;
+                    range_values[2 * j + c as usize].extend(values.iter().step_by(step).flatten());
+                }
             }
+            runs.push(run);
         }
     }
-    // The case without the exoskeleton does not depend on η: one reference curve from the model.
-    let reference = crate::flexion::FlexionRun::new(model, false)?.collect_all()?;
-    let tl = Timelines::from_samples(reference.iter().map(|s| (s.motion.t, s.motion.theta)));
-    for (j, (load, _)) in LOADS.iter().enumerate() {
+    // The case without the exoskeleton does not depend on η: one reference curve, streamed.
+    for (load, _, _) in LOADS {
         for c in KneeCase::ALL {
             let path = format!("eta_sweep/curves/{load}/{}/no_exo", c.key());
-            let get = |s: &crate::flexion::FlexionSample| {
-                let l = s.case(c).no_exo;
-                [l.f_r, l.f_theta, l.tau_a][j]
-            };
             style_series(
                 rec,
                 &path,
@@ -121,13 +130,22 @@ pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Res
                 style::case_colour(c, false),
                 2.5,
             )?;
-            out.series(
-                &path,
-                &tl,
-                &reference.iter().map(|s| Some(get(s))).collect::<Vec<_>>(),
-            )?;
         }
     }
+    let mut reference = crate::flexion::FlexionRun::new(model, false)?;
+    while let Some(chunk) = reference.next_chunk(1 << 14) {
+        let chunk = chunk?;
+        let tl = Timelines::from_samples(chunk.iter().map(|s| (s.motion.t, s.motion.theta)));
+        for (load, _, get) in LOADS {
+            for c in KneeCase::ALL {
+                let path = format!("eta_sweep/curves/{load}/{}/no_exo", c.key());
+                let values: Vec<Option<f64>> =
+                    chunk.iter().map(|s| Some(get(&s.case(c).no_exo))).collect();
+                out.series(&path, &tl, &values)?;
+            }
+        }
+    }
+    let runs = &runs[..];
     let index: Vec<i64> = etas.iter().map(|e| (e * 1000.0).round() as i64).collect();
     out.summaries("eta_sweep/summary", "eta_g_per_m", &index, runs, true)?;
     for root in ["eta_sweep/chart/bjk", "eta_sweep/chart/pj"] {
@@ -178,28 +196,7 @@ pub fn write(out: &super::Out, model: &Model, runs: &[RunResult]) -> anyhow::Res
         )?;
         charts.push(bounds);
     }
-    let mut ranges = Vec::new();
-    for (load, _) in LOADS {
-        for c in KneeCase::ALL {
-            let mut v: Vec<f64> = runs
-                .iter()
-                .flat_map(|r| {
-                    r.curves
-                        .as_ref()
-                        .map(|cv| {
-                            cv.loads[c as usize]
-                                [LOADS.iter().position(|l| l.0 == load).unwrap_or(0)]
-                            .iter()
-                            .flatten()
-                            .copied()
-                            .collect::<Vec<_>>()
-                        })
-                        .unwrap_or_default()
-                })
-                .collect();
-            ranges.push(robust_range(&mut v));
-        }
-    }
+    let ranges: Vec<[f64; 2]> = range_values.iter_mut().map(robust_range).collect();
     bp::send(rec, super::APP_ID, 0x03, &layout(&ranges, &charts), "time")
 }
 

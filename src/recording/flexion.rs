@@ -8,7 +8,6 @@ use super::blueprint::{self as bp, Node};
 use super::style::{self, Rgb};
 use super::{SchemaEntry, Timelines, colour, entry, robust_range, send_rows, strip, style_series};
 use crate::contact::ContactModel;
-use crate::dynamics::CalfLoads;
 use crate::flexion::{FlexionRun, FlexionSample, FlexionSummary};
 use crate::model::{KneeCase, Model};
 
@@ -46,15 +45,7 @@ fn series(
     }
 }
 
-/// Reads one load component.
-type LoadGet = fn(&CalfLoads) -> f64;
-
-/// The load components of Fig. 7: entity name, unit, accessor.
-const LOADS: [(&str, &str, LoadGet); 3] = [
-    ("f_r", "N", |l| l.f_r),
-    ("f_theta", "N", |l| l.f_theta),
-    ("tau_a", "N·m", |l| l.tau_a),
-];
+use crate::dynamics::LOAD_COMPONENTS as LOADS;
 
 /// Number of scalar series per sample (for size estimates).
 pub const SERIES_PER_SAMPLE: usize = 3 + 2 * 3 + 3 * 4 + 2 * 4 + 2;

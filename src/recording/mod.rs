@@ -400,7 +400,10 @@ fn size_model(p: &crate::Params, kinds: &[RecordingKind]) -> (f64, f64) {
     let mut per = 0.0;
     for k in kinds {
         match k {
-            RecordingKind::Contact => fixed += 3.0e6,
+            // About 6 kB per angle of the contact grid (30 series and the three scenes).
+            RecordingKind::Contact => {
+                fixed += 6.0e3 * crate::contact::theta_grid(&p.contact).len() as f64
+            }
             RecordingKind::Flexion => per += flexion::SERIES_PER_SAMPLE as f64 * BYTES_PER_SCALAR,
             RecordingKind::EtaSweep => {
                 per += eta_values(p).len() as f64
@@ -435,17 +438,14 @@ pub fn check_size(p: &crate::Params, kinds: &[RecordingKind]) -> Result<(), Inpu
     let (fixed, per) = size_model(p, kinds);
     // The most samples that fit, both ends included, and the dt that gives at most that many.
     let max_samples = ((limit - fixed) / per).floor();
-    let min_dt = if max_samples >= 2.0 {
-        duration / (max_samples - 1.0) * (1.0 + 1e-9)
-    } else {
-        f64::INFINITY
-    };
+    let min_dt = (max_samples >= 2.0).then(|| duration / (max_samples - 1.0) * (1.0 + 1e-9));
     Err(InputError::TooLarge {
         dt: t.dt_s,
         samples: crate::trajectory::TimeGrid::new(duration, t.dt_s).len() as u64,
         need_mib: need / MIB,
         limit_mib: p.recording.max_output_mib,
         min_dt,
+        fixed_mib: fixed / MIB,
     })
 }
 
@@ -468,9 +468,7 @@ pub fn write_recordings(
                 RecordingKind::Flexion => {
                     flexion::write(&out, model)?;
                 }
-                RecordingKind::EtaSweep => {
-                    eta_sweep::write(&out, model, &crate::sweep::eta_sweep(model)?)?
-                }
+                RecordingKind::EtaSweep => eta_sweep::write(&out, model)?,
             }
             Ok(out.into_captured())
         })?;

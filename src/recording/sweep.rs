@@ -11,7 +11,7 @@ use super::{Out, Timelines, style_series};
 use crate::model::KneeCase;
 use crate::sweep::RunResult;
 
-const LOADS: [&str; 3] = ["f_r", "f_theta", "tau_a"];
+use crate::dynamics::LOAD_COMPONENTS as LOADS;
 
 /// Writes the runs of one shard (or of the whole sweep).
 pub fn write(
@@ -44,7 +44,7 @@ pub fn write(
         let tl =
             Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
         let label = crate::sweep::describe(&r.point);
-        for (j, load) in LOADS.iter().enumerate() {
+        for (j, (load, _, _)) in LOADS.iter().enumerate() {
             for c in KneeCase::ALL {
                 let path = format!("sweep/runs/run_{:05}/{load}/{}", r.point.index, c.key());
                 style_series(
