@@ -29,8 +29,11 @@ pub struct CalfLoads {
     pub tau_a: f64,
 }
 
+/// Reads one component of the loads.
+pub type LoadGet = fn(&CalfLoads) -> f64;
+
 /// The load components: entity name, unit, accessor (the order of Fig. 7a–c).
-pub const LOAD_COMPONENTS: [(&str, &str, fn(&CalfLoads) -> f64); 3] = [
+pub const LOAD_COMPONENTS: [(&str, &str, LoadGet); 3] = [
     ("f_r", "N", |l| l.f_r),
     ("f_theta", "N", |l| l.f_theta),
     ("tau_a", "N·m", |l| l.tau_a),
