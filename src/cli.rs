@@ -263,18 +263,31 @@ fn run_sweep(a: &SweepArgs) -> anyhow::Result<()> {
         .iter()
         .map(|v| sweep::parse_vary(v))
         .collect::<Result<Vec<_>, _>>()?;
+    let total: usize = axes.iter().map(|x| x.values.len()).product();
+    if total > sweep::MAX_RUNS {
+        return Err(InputError::BadFlag {
+            flag: "vary".into(),
+            value: a.vary.join(" "),
+            reason: format!(
+                "the grid has {total} points, more than {}: split it or coarsen the steps",
+                sweep::MAX_RUNS
+            ),
+        }
+        .into());
+    }
     let points = sweep::grid(&axes);
     let (i, n) = match &a.shard {
         Some(s) => sweep::parse_shard(s)?,
         None => (1, 1),
     };
     let part = sweep::shard(&points, i, n).to_vec();
-    let models = sweep::models(&base, &part)?;
     let keep_curves = match a.curves {
         Curves::Always => true,
         Curves::Never => false,
         Curves::Auto => points.len() <= 100,
     };
+    recording::check_sweep_size(&base, part.len(), keep_curves)?;
+    let models = sweep::models(&base, &part)?;
     recording::check_output_dir(&a.out_dir)?;
     recording::install_interrupt_cleanup();
     let bar = if a.quiet {

@@ -119,13 +119,7 @@ pub struct Chebyshev {
 impl Chebyshev {
     /// Interpolates f at the n Chebyshev points of the first kind on [lo, hi].
     pub fn interpolate(lo: f64, hi: f64, n: usize, f: impl Fn(f64) -> f64) -> Self {
-        let nodes: Vec<f64> = (0..n)
-            .map(|k| (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).cos())
-            .collect();
-        let values: Vec<f64> = nodes
-            .iter()
-            .map(|&x| f(0.5 * (hi + lo) + 0.5 * (hi - lo) * x))
-            .collect();
+        let values: Vec<f64> = Self::nodes(lo, hi, n).into_iter().map(f).collect();
         Self::from_node_values(lo, hi, &values)
     }
 
@@ -184,11 +178,6 @@ impl Chebyshev {
             clenshaw(&self.d1, x),
             clenshaw(&self.d2, x),
         )
-    }
-
-    /// The interpolation interval.
-    pub fn domain(&self) -> (f64, f64) {
-        (self.lo, self.hi)
     }
 }
 

@@ -631,13 +631,18 @@ fn default_of_optional(p: &Params, path: &str) -> f64 {
             .exo
             .theta_align_deg
             .unwrap_or(p.trajectory.theta_start_deg),
+        // r(θ_align) of the BJK the run would use (Eq. 8 or Model 3's derived r).
         "knee.r_pj_mm" => p.knee.r_pj_mm.unwrap_or_else(|| {
+            use crate::knee::KneeModel as _;
             let theta = p
                 .exo
                 .theta_align_deg
                 .unwrap_or(p.trajectory.theta_start_deg)
                 .to_radians();
-            crate::knee::Polynomial::new(p.knee.eq8_mm.clone()).value(theta)
+            match crate::Model::new(p.clone()) {
+                Ok(m) => m.knees[0].radial(theta).r * 1e3,
+                Err(_) => crate::knee::Polynomial::new(p.knee.eq8_mm.clone()).value(theta),
+            }
         }),
         _ => f64::NAN,
     }

@@ -9,6 +9,9 @@ use crate::flexion::{FlexionRun, FlexionSummary};
 use crate::model::{KneeCase, Model};
 use crate::params::{Params, resolve_key};
 
+/// The most points a sweep grid may have.
+pub const MAX_RUNS: usize = 100_000;
+
 /// One varied parameter and its values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepAxis {

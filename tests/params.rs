@@ -1056,9 +1056,15 @@ mod output {
     fn no_dt_is_suggested_when_dt_cannot_help() {
         let p = params(&[("recording.max_output_mib", "1")]);
         let e = check_size(&p, &[RecordingKind::Contact]).expect_err("contact.rrd alone is ~3 MiB");
-        assert!(matches!(e, InputError::TooLarge { min_dt: None, .. }), "{e:?}");
+        assert!(
+            matches!(e, InputError::TooLarge { min_dt: None, .. }),
+            "{e:?}"
+        );
         let msg = e.to_string();
-        assert!(msg.contains("contact.step_deg") && !msg.contains("dt_s >="), "{msg}");
+        assert!(
+            msg.contains("contact.step_deg") && !msg.contains("dt_s >="),
+            "{msg}"
+        );
     }
 
     /// "use dt_s >= X": X must actually fit.

@@ -285,8 +285,10 @@ fn committed(name: &str) -> String {
 
 #[test]
 fn a_one_percent_change_of_the_calf_mass_fails_the_flexion_snapshot() {
+    // The calf is one lumped mass m = lower leg + foot: 1 % more of both.
     let mut p = Params::default();
     p.leg.lower_leg_mass_kg *= 1.01;
+    p.leg.foot_mass_kg *= 1.01;
     let dir = tempfile::tempdir().expect("temp dir");
     record(p, dir.path());
     let (changed, reference) = (flexion_text(dir.path()), committed("flexion"));

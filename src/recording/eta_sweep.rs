@@ -65,6 +65,19 @@ pub fn schema(etas: &[f64]) -> Vec<SchemaEntry> {
                 unit,
             ));
         }
+        let chart = format!("eta_sweep/chart/{}", c.key());
+        v.push(entry(chart.clone(), "Transform3D (y-flip)", "1"));
+        for (part, arch) in [
+            ("axes", "LineStrips2D"),
+            ("ticks", "Points2D"),
+            ("series/0", "LineStrips2D"),
+        ] {
+            v.push(entry(
+                format!("{chart}/zero_crossing/{part}"),
+                arch,
+                "chart (scaled η, N)",
+            ));
+        }
     }
     v.push(entry("parameters", "TextDocument", "TOML"));
     v

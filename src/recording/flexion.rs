@@ -421,7 +421,7 @@ fn scene_rows(
     samples: &[&FlexionSample],
 ) -> anyhow::Result<()> {
     let tl = Timelines::from_samples(samples.iter().map(|s| (s.motion.t, s.motion.theta)));
-    let p = |v: Vector2<f64>| [v.x as f32, v.y as f32];
+    let p = super::vec2;
     for (i, c) in KneeCase::ALL.iter().enumerate() {
         let k = c.key();
         let lower_len = model.dyads[i].lower.length;
@@ -433,7 +433,7 @@ fn scene_rows(
             rerun::LineStrips2D::new(
                 samples
                     .iter()
-                    .map(|s| [[0.0f32, 0.0], p(s.cases[i].knee.o)]),
+                    .map(|s| [glam::Vec2::ZERO, p(s.cases[i].knee.o)]),
             )
             .columns_of_unit_batches()?,
         )?;

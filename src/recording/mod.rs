@@ -427,15 +427,32 @@ pub fn estimated_bytes(p: &crate::Params, kinds: &[RecordingKind]) -> f64 {
 /// Refuses runs whose recordings would exceed `recording.max_output_mib`, before any work,
 /// and says which dt would fit.
 pub fn check_size(p: &crate::Params, kinds: &[RecordingKind]) -> Result<(), InputError> {
+    let (fixed, per) = size_model(p, kinds);
+    check_bytes(p, fixed, per)
+}
+
+/// The same for a sweep of `runs` runs (with or without each run's load curves): the curves
+/// are held in memory until written, so the limit bounds memory too.
+pub fn check_sweep_size(p: &crate::Params, runs: usize, curves: bool) -> Result<(), InputError> {
+    let per_run_summary = 2.0 * (eta_sweep::SUMMARY.len() as f64 + 2.0) * BYTES_PER_SCALAR;
+    let per_sample = if curves {
+        runs as f64 * eta_sweep::SERIES_PER_RUN as f64 * BYTES_PER_SCALAR
+    } else {
+        0.0
+    };
+    check_bytes(p, runs as f64 * per_run_summary, per_sample)
+}
+
+fn check_bytes(p: &crate::Params, fixed: f64, per: f64) -> Result<(), InputError> {
     const MIB: f64 = 1024.0 * 1024.0;
-    let need = estimated_bytes(p, kinds);
+    let t = &p.trajectory;
+    let duration = t.t_acc_s + t.t_cruise_s + t.t_dec_s;
+    let n = crate::trajectory::TimeGrid::new(duration, t.dt_s).len() as f64;
+    let need = fixed + per * n;
     let limit = p.recording.max_output_mib * MIB;
     if need <= limit {
         return Ok(());
     }
-    let t = &p.trajectory;
-    let duration = t.t_acc_s + t.t_cruise_s + t.t_dec_s;
-    let (fixed, per) = size_model(p, kinds);
     // The most samples that fit, both ends included, and the dt that gives at most that many.
     let max_samples = ((limit - fixed) / per).floor();
     let min_dt = (max_samples >= 2.0).then(|| duration / (max_samples - 1.0) * (1.0 + 1e-9));
@@ -503,8 +520,13 @@ fn entry(path: impl Into<String>, archetype: &'static str, unit: &'static str) -
 }
 
 /// A 2D polyline as Rerun points.
-fn strip(points: &[nalgebra::Vector2<f64>]) -> Vec<[f32; 2]> {
-    points.iter().map(|p| [p.x as f32, p.y as f32]).collect()
+fn strip(points: &[nalgebra::Vector2<f64>]) -> Vec<glam::Vec2> {
+    points.iter().copied().map(vec2).collect()
+}
+
+/// A model point (f64, nalgebra) as a Rerun position (f32, glam).
+fn vec2(p: nalgebra::Vector2<f64>) -> glam::Vec2 {
+    glam::Vec2::new(p.x as f32, p.y as f32)
 }
 
 fn colour(c: style::Rgb) -> rerun::Color {

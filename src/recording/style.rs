@@ -30,7 +30,7 @@ pub fn case_width(exo: bool) -> f32 {
     if exo { 2.5 } else { 1.5 }
 }
 
-/// Colour of contact model 1, 2 or 3 (Table 1's green dash for Model 2, blue for Model 3).
+/// Colour of contact model 1 (green), 2 (purple) or 3 (Table 1's blue for the femoral ellipse).
 pub fn model_colour(i: usize) -> Rgb {
     [[44, 160, 44], [148, 103, 189], [31, 119, 180]][i]
 }
