@@ -577,7 +577,8 @@ impl Params {
         Ok(())
     }
 
-    /// Reads one numeric key (for sweeps and summaries).
+    /// Reads one numeric key by full path, alias or unique leaf name (absent optional keys give
+    /// the value they stand for).
     pub fn get_f64(&self, key: &str) -> Result<f64, InputError> {
         let path = resolve_key(key)?;
         let table = self.to_table();

@@ -68,7 +68,7 @@ impl TrapezoidalProfile {
             Side::After => t < t2,
             Side::Before => t <= t2,
         };
-        let (theta, omega, alpha) = if in_acc && t1 > 0.0 {
+        let (theta, omega, alpha) = if in_acc {
             let a = wp / self.t_acc;
             (self.theta_start + 0.5 * a * t * t, a * t, a)
         } else if in_cruise {
