@@ -217,6 +217,7 @@ fn layout(ranges: &[[f64; 2]], charts: &[[f64; 4]]) -> Node {
     let curves = |load: &str, c: KneeCase, title: &str, range: [f64; 2]| {
         bp::time_series(title, &[&format!("eta_sweep/curves/{load}/{}/**", c.key())])
             .y_range_from(range)
+            .without_legend()
     };
     let summary = |title: &str, name: &str| {
         bp::time_series(
@@ -233,7 +234,7 @@ fn layout(ranges: &[[f64; 2]], charts: &[[f64; 4]]) -> Node {
                 curves(
                     "f_r",
                     KneeCase::Bjk,
-                    "BJK f_r [N] per η (light: η = 0, dark: η max; heavy: no exo)",
+                    "BJK f_r [N] per η (darker: larger η)",
                     ranges[0],
                 ),
                 curves("f_r", KneeCase::Pj, "PJ f_r [N] per η", ranges[1]),
