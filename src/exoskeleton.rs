@@ -162,6 +162,11 @@ impl Dyad {
         }
     }
 
+    /// The free end of the lower link, which runs from K through O [m].
+    pub fn lower_link_end(&self, p: &DyadPosition) -> Vector2<f64> {
+        p.k + self.lower.length * p.u2
+    }
+
     /// The loop-closure Jacobian [L₁ J u₁, L₂ J u₂] (maps link rates to v_O).
     fn jacobian(&self, p: &DyadPosition) -> Matrix2<f64> {
         let (c1, c2) = (self.l1 * perp(p.u1), self.l2 * perp(p.u2));

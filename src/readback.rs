@@ -137,67 +137,64 @@ impl RecordingFile {
     /// The scalar series at `entity`: (time, θ, value) rows, in time order. Rows without a
     /// value (left out as missing) do not appear.
     pub fn series(&self, entity: &str) -> anyhow::Result<Vec<SeriesRow>> {
-        let query = self.query(entity, "time");
-        let columns = self.engine.selected_schema_for_query(&query);
-        let find = |pred: &dyn Fn(
-            &rerun::dataframe::external::re_chunk_store::ColumnDescriptor,
-        ) -> bool| columns.iter().position(pred);
-        use rerun::dataframe::external::re_chunk_store::ColumnDescriptor as C;
-        let time_i = find(&|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == "time"))
-            .ok_or_else(|| anyhow!("{entity}: no `time` timeline"))?;
-        let theta_i =
-            find(&|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == "theta_mdeg"))
-                .ok_or_else(|| anyhow!("{entity}: no `theta_mdeg` timeline"))?;
-        let value_i =
-            find(&|c| matches!(c, C::Component(d) if d.component.as_str() == "Scalars:scalars"))
-                .ok_or_else(|| anyhow!("{entity}: no scalar series here"))?;
-        let mut rows = Vec::new();
-        for batch in self.engine.query(query).into_batch_iter() {
-            let (t, th, v) = (
-                batch.column(time_i),
-                batch.column(theta_i),
-                batch.column(value_i),
-            );
-            for r in 0..batch.num_rows() {
-                let Some(value) = first_f64(v, r) else {
-                    continue;
-                };
-                rows.push(SeriesRow {
-                    time: duration_secs(t, r)
-                        .ok_or_else(|| anyhow!("{entity}: row {r} has no time"))?,
-                    theta_mdeg: int(th, r).ok_or_else(|| anyhow!("{entity}: row {r} has no θ"))?,
+        self.rows(entity, &["time", "theta_mdeg"])?
+            .into_iter()
+            .map(|(idx, value)| {
+                Ok(SeriesRow {
+                    time: idx[0] as f64 * 1e-9,
+                    theta_mdeg: idx[1],
                     value,
-                });
-            }
-        }
-        Ok(rows)
+                })
+            })
+            .collect()
     }
 
     /// A scalar series against any one timeline: (raw index value, value) rows — sequence
     /// numbers as they are, durations in nanoseconds.
     pub fn series_on(&self, entity: &str, timeline: &str) -> anyhow::Result<Vec<(i64, f64)>> {
+        Ok(self
+            .rows(entity, &[timeline])?
+            .into_iter()
+            .map(|(idx, value)| (idx[0], value))
+            .collect())
+    }
+
+    /// The rows of a scalar series, ordered on `timelines[0]`, with the raw values of each of
+    /// `timelines` (sequence numbers; durations in ns).
+    fn rows(&self, entity: &str, timelines: &[&str]) -> anyhow::Result<Vec<(Vec<i64>, f64)>> {
         use rerun::dataframe::external::re_chunk_store::ColumnDescriptor as C;
-        let query = self.query(entity, timeline);
+        let query = self.query(entity, timelines[0]);
         let columns = self.engine.selected_schema_for_query(&query);
-        let index_i = columns
+        let index_i: Vec<usize> = timelines
             .iter()
-            .position(|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == timeline))
-            .ok_or_else(|| anyhow!("{entity}: no `{timeline}` timeline"))?;
+            .map(|tl| {
+                columns
+                    .iter()
+                    .position(|c| matches!(c, C::Time(t) if t.timeline_name().as_str() == *tl))
+                    .ok_or_else(|| anyhow!("{entity}: no `{tl}` timeline"))
+            })
+            .collect::<anyhow::Result<_>>()?;
         let value_i = columns
             .iter()
             .position(|c| matches!(c, C::Component(d) if d.component.as_str() == "Scalars:scalars"))
             .ok_or_else(|| anyhow!("{entity}: no scalar series here"))?;
         let mut rows = Vec::new();
         for batch in self.engine.query(query).into_batch_iter() {
-            let (idx, v) = (batch.column(index_i), batch.column(value_i));
+            let v = batch.column(value_i);
             for r in 0..batch.num_rows() {
                 let Some(value) = first_f64(v, r) else {
                     continue;
                 };
-                let i = int(idx, r)
-                    .or_else(|| duration_secs(idx, r).map(|s| (s * 1e9).round() as i64))
-                    .ok_or_else(|| anyhow!("{entity}: row {r} has no index"))?;
-                rows.push((i, value));
+                let idx = index_i
+                    .iter()
+                    .map(|&i| {
+                        let col = batch.column(i);
+                        int(col, r)
+                            .or_else(|| duration_nanos(col, r))
+                            .ok_or_else(|| anyhow!("{entity}: row {r} has no index"))
+                    })
+                    .collect::<anyhow::Result<_>>()?;
+                rows.push((idx, value));
             }
         }
         Ok(rows)
@@ -242,14 +239,14 @@ fn first_f64(col: &ArrayRef, row: usize) -> Option<f64> {
     (!values.is_empty() && !values.is_null(0)).then(|| values.value(0))
 }
 
-fn duration_secs(col: &ArrayRef, row: usize) -> Option<f64> {
+fn duration_nanos(col: &ArrayRef, row: usize) -> Option<i64> {
     if col.is_null(row) {
         return None;
     }
     match col.data_type() {
         DataType::Duration(_) => col
             .as_primitive_opt::<DurationNanosecondType>()
-            .map(|a| a.value(row) as f64 * 1e-9),
+            .map(|a| a.value(row)),
         _ => None,
     }
 }

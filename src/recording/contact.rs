@@ -8,27 +8,31 @@ use crate::contact::{self, ContactModel, ContactSample};
 use crate::knee::Polynomial;
 use crate::model::Model;
 
-/// Series per model: name, unit, display suffix, accessor (samples, index, ω in rad/s).
-type Get = fn(&[ContactSample], usize, f64) -> Option<f64>;
+/// Series per model: name, unit, display suffix, accessor (model, samples, index, ω in rad/s).
+type Get = fn(&ContactModel, &[ContactSample], usize, f64) -> Option<f64>;
 const MODEL_SERIES: [(&str, &str, &str, Get); 9] = [
-    ("contact_x", "mm", "contact x", |s, i, _| {
+    ("contact_x", "mm", "contact x", |_, s, i, _| {
         Some(s[i].contact.x)
     }),
-    ("s_roll", "mm", "s_roll", |s, i, _| Some(s[i].s_roll())),
-    ("s_slide", "mm", "s_slide", |s, i, _| Some(s[i].s_slide())),
-    ("v_roll", "mm/s", "v_roll", |s, i, w| Some(s[i].v_roll(w))),
-    ("v_slide", "mm/s", "v_slide", |s, i, w| {
+    ("s_roll", "mm", "s_roll", |_, s, i, _| Some(s[i].s_roll())),
+    ("s_slide", "mm", "s_slide", |_, s, i, _| {
+        Some(s[i].s_slide())
+    }),
+    ("v_roll", "mm/s", "v_roll", |_, s, i, w| {
+        Some(s[i].v_roll(w))
+    }),
+    ("v_slide", "mm/s", "v_slide", |_, s, i, w| {
         Some(s[i].v_slide(w))
     }),
-    ("roll_slide_ratio", "1", "v_roll/v_slide", |s, i, _| {
+    ("roll_slide_ratio", "1", "v_roll/v_slide", |_, s, i, _| {
         contact::roll_slide_ratio_at(s, i)
     }),
-    ("rho_a", "mm", "ρ_A", |s, i, _| Some(s[i].rho_femur)),
-    ("s_roll_norm", "1", "s_roll/r_maj", |s, i, _| {
-        Some(s[i].s_roll())
+    ("rho_a", "mm", "ρ_A", |_, s, i, _| Some(s[i].rho_femur)),
+    ("s_roll_norm", "1", "s_roll/r_maj", |m, s, i, _| {
+        Some(s[i].s_roll() / m.norm_length)
     }),
-    ("s_slide_norm", "1", "s_slide/r_maj", |s, i, _| {
-        Some(s[i].s_slide())
+    ("s_slide_norm", "1", "s_slide/r_maj", |m, s, i, _| {
+        Some(s[i].s_slide() / m.norm_length)
     }),
 ];
 
@@ -106,15 +110,8 @@ fn log_model(
     let label = format!("Model {}", i + 1);
     for (name, _, display, get) in MODEL_SERIES {
         let path = format!("series/model{}/{name}", i + 1);
-        let scale = if name.ends_with("_norm") {
-            1.0 / model.norm_length
-        } else {
-            1.0
-        };
-        let values: Vec<Option<f64>> = samples
-            .iter()
-            .enumerate()
-            .map(|(k, _)| get(samples, k, omega).map(|v| v * scale))
+        let values: Vec<Option<f64>> = (0..samples.len())
+            .map(|k| get(model, samples, k, omega))
             .collect();
         let (c, w) = match name {
             "s_roll" | "v_roll" | "s_roll_norm" if i == 2 => (style::ROLL, 2.0),

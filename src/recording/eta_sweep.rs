@@ -16,7 +16,7 @@ use crate::summary::PAPER_ZERO_CROSSING;
 use crate::sweep::{self, RunResult};
 
 /// Scalar series logged per η run (size estimate): 3 loads × 2 knees.
-pub const SERIES_PER_RUN: usize = 6;
+pub const SERIES_PER_RUN: usize = LOADS.len() * 2;
 
 use crate::dynamics::LOAD_COMPONENTS as LOADS;
 

@@ -48,7 +48,9 @@ fn series(
 use crate::dynamics::LOAD_COMPONENTS as LOADS;
 
 /// Number of scalar series per sample (for size estimates).
-pub const SERIES_PER_SAMPLE: usize = 3 + 2 * 3 + 3 * 4 + 2 * 4 + 2;
+pub fn series_per_sample() -> usize {
+    all_series().len()
+}
 
 /// Every scalar series of the file, in logging order.
 fn all_series() -> Vec<Series> {
@@ -78,32 +80,25 @@ fn all_series() -> Vec<Series> {
             |s| Some(s.motion.alpha.to_degrees()),
         ),
     ];
+    // r, ṙ, r̈ of each knee, logged in mm (Fig. 5).
+    type KneeGet = fn(&crate::knee::KneeState) -> f64;
+    let knee: [(&str, &str, &str, KneeGet); 3] = [
+        ("r", "r", "mm", |k| k.r),
+        ("r_dot", "ṙ", "mm/s", |k| k.r_dot),
+        ("r_ddot", "r̈", "mm/s²", |k| k.r_ddot),
+    ];
     for c in KneeCase::ALL {
         let (k, col) = (c.key(), style::case_colour(c, true));
-        v.push(series(
-            format!("knee/{k}/r"),
-            format!("{} r", c.label()),
-            col,
-            2.0,
-            "mm",
-            move |s| Some(s.case(c).knee.r * 1e3),
-        ));
-        v.push(series(
-            format!("knee/{k}/r_dot"),
-            format!("{} ṙ", c.label()),
-            col,
-            2.0,
-            "mm/s",
-            move |s| Some(s.case(c).knee.r_dot * 1e3),
-        ));
-        v.push(series(
-            format!("knee/{k}/r_ddot"),
-            format!("{} r̈", c.label()),
-            col,
-            2.0,
-            "mm/s²",
-            move |s| Some(s.case(c).knee.r_ddot * 1e3),
-        ));
+        for (name, symbol, unit, get) in knee {
+            v.push(series(
+                format!("knee/{k}/{name}"),
+                format!("{} {symbol}", c.label()),
+                col,
+                2.0,
+                unit,
+                move |s| Some(get(&s.case(c).knee) * 1e3),
+            ));
+        }
     }
     for (name, unit, get) in LOADS {
         for c in KneeCase::ALL {
@@ -424,8 +419,8 @@ fn scene_rows(
     let p = super::vec2;
     for (i, c) in KneeCase::ALL.iter().enumerate() {
         let k = c.key();
-        let lower_len = model.dyads[i].lower.length;
-        let a = model.dyads[i].a;
+        let dyad = &model.dyads[i];
+        let a = dyad.a;
         send_rows(
             rec,
             &format!("scene/{k}/calf"),
@@ -458,7 +453,7 @@ fn scene_rows(
             &tl,
             rerun::LineStrips2D::new(samples.iter().map(|s| {
                 let d = &s.cases[i].dyad;
-                [p(d.k), p(d.k + lower_len * d.u2)]
+                [p(d.k), p(dyad.lower_link_end(d))]
             }))
             .columns_of_unit_batches()?,
         )?;

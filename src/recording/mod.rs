@@ -404,7 +404,7 @@ fn size_model(p: &crate::Params, kinds: &[RecordingKind]) -> (f64, f64) {
             RecordingKind::Contact => {
                 fixed += 6.0e3 * crate::contact::theta_grid(&p.contact).len() as f64
             }
-            RecordingKind::Flexion => per += flexion::SERIES_PER_SAMPLE as f64 * BYTES_PER_SCALAR,
+            RecordingKind::Flexion => per += flexion::series_per_sample() as f64 * BYTES_PER_SCALAR,
             RecordingKind::EtaSweep => {
                 per += eta_values(p).len() as f64
                     * eta_sweep::SERIES_PER_RUN as f64
