@@ -6,7 +6,8 @@ use std::hint::black_box;
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use kneesim::contact;
 use kneesim::dynamics::inverse_dynamics;
-use kneesim::recording::{RecordingKind, write_recordings};
+use kneesim::app::write_recordings;
+use kneesim::recording::RecordingKind;
 use kneesim::{Model, Params};
 use nalgebra::Vector2;
 
@@ -16,7 +17,8 @@ fn core(c: &mut Criterion) {
     let n = model.grid.len();
     let mut g = c.benchmark_group("core");
     g.throughput(Throughput::Elements(n as u64));
-    for (i, name) in ["bjk", "pj"].iter().enumerate() {
+    for c in kneesim::KneeCase::ALL {
+        let name = c.key();
         g.bench_function(format!("inverse_dynamics_{name}_{n}_samples"), |b| {
             b.iter(|| {
                 let mut k = Vector2::zeros();
@@ -24,7 +26,7 @@ fn core(c: &mut Criterion) {
                 for s in 0..n {
                     let motion = model.profile.at(model.grid.time(s));
                     let out =
-                        inverse_dynamics(&model.calf, &model.knees[i], &model.dyads[i], &motion, k)
+                        inverse_dynamics(&model.calf, &model.knees[c], &model.dyads[c], &motion, k)
                             .expect("reachable");
                     k = out.dyad.k;
                     acc += out.exo.map_or(0.0, |e| e.loads.f_r);

@@ -13,10 +13,10 @@ fn main() -> anyhow::Result<()> {
         key: "exo.eta_kg_per_m",
         values: (0..=8).map(|i| 0.25 * i as f64).collect(),
     };
-    let points = sweep::grid(&[axis]);
+    let points = sweep::grid(&[axis])?;
     // Every point is validated before any work starts.
     let models = sweep::models(&Params::default(), &points)?;
-    let results = sweep::run_all(&models, &points, false, &|| {})?;
+    let results = sweep::run_all(&models, &points, false)?;
 
     println!("η [kg/m] | BJK f_r(0⁻) f_r(0⁺) [N] | PJ f_r(0⁻) f_r(0⁺) [N] | BJK peak |τ_a| [N·m]");
     for r in &results {

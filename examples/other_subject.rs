@@ -8,7 +8,8 @@
 
 use std::path::PathBuf;
 
-use kneesim::recording::{RecordingKind, check_size, write_recordings};
+use kneesim::app::write_recordings;
+use kneesim::recording::{RecordingKind, check_size};
 use kneesim::{Model, Params};
 
 fn main() -> anyhow::Result<()> {
@@ -23,12 +24,10 @@ fn main() -> anyhow::Result<()> {
     );
 
     // Load and validate: every bad value is reported with its key and allowed range.
-    let params = Params::from_file(&file)?;
-    params.validate()?;
-    check_size(&params, &RecordingKind::ALL)?;
-    let model = Model::new(params)?;
+    let model = Model::new(Params::from_file(&file)?)?;
+    check_size(&model, &RecordingKind::ALL)?;
 
-    kneesim::recording::check_output_dir(&out)?;
+    kneesim::output::check_dir(&out)?;
     for (path, _) in write_recordings(&model, &out, &RecordingKind::ALL, false)? {
         println!("wrote {}", path.display());
     }

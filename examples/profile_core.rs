@@ -13,8 +13,8 @@ fn main() {
             let motion = model.profile.at(model.grid.time(s));
             let out = kneesim::dynamics::inverse_dynamics(
                 &model.calf,
-                &model.knees[0],
-                &model.dyads[0],
+                &model.knees.bjk,
+                &model.dyads.bjk,
                 &motion,
                 k,
             )

@@ -1,6 +1,7 @@
-//! The command line: parses, validates, dispatches. No physics and no entity paths here.
+//! The command line: parses, validates, dispatches to [`crate::app`]. No physics and no entity
+//! paths here; the exit code comes from [`crate::error::exit_code`].
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -184,7 +185,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Params(a) => {
             let p = a.resolve()?;
             p.validate()?;
-            print_out(&p.to_commented_toml())
+            let text = match Model::new(p.clone()) {
+                Ok(model) => p.to_commented_toml(&|k| model.resolved(k)),
+                Err(e) => {
+                    eprintln!("note: these parameters do not build a model ({e}); absent keys are shown by what they stand for");
+                    p.to_commented_toml(&|_| None)
+                }
+            };
+            print_out(&text)
         }
         Command::Schema(a) => {
             let model = a.params.model()?;
@@ -215,17 +223,16 @@ fn print_out(text: &str) -> anyhow::Result<()> {
 }
 
 fn record(a: &RecordArgs) -> anyhow::Result<()> {
-    let params = a.params.resolve()?;
-    params.validate()?;
+    let model = a.params.model()?;
     let kinds = kinds(&a.only);
-    recording::check_size(&params, &kinds)?;
-    let model = Model::new(params)?;
-    recording::check_output_dir(&a.out_dir)?;
+    recording::check_size(&model, &kinds)?;
+    crate::output::check_dir(&a.out_dir)?;
     if let Some(dir) = &a.export_csv {
-        recording::check_output_dir(dir)?;
+        crate::output::check_dir(dir)?;
     }
-    recording::install_interrupt_cleanup();
-    let written = recording::write_recordings(&model, &a.out_dir, &kinds, a.export_csv.is_some())?;
+    crate::interrupt::install();
+    let written =
+        crate::app::write_recordings(&model, &a.out_dir, &kinds, a.export_csv.is_some())?;
     for (path, captured) in written {
         eprintln!("wrote {}", path.display());
         if let Some(dir) = &a.export_csv {
@@ -233,120 +240,70 @@ fn record(a: &RecordArgs) -> anyhow::Result<()> {
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            let csv = dir.join(format!("{name}.csv"));
-            write_file_atomically(&csv, recording::captured_csv(&captured).as_bytes())?;
+            let csv = crate::output::write_file(
+                dir,
+                &format!("{name}.csv"),
+                recording::captured_csv(&captured).as_bytes(),
+            )?;
             eprintln!("wrote {}", csv.display());
         }
     }
     Ok(())
 }
 
-/// Writes a small file through a temporary file and a rename.
-fn write_file_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    use std::io::Write as _;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".kneesim")
-        .suffix(".partial")
-        .tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
-    recording::set_shareable(tmp.path())?;
-    tmp.persist(path)?;
-    Ok(())
-}
-
 fn run_sweep(a: &SweepArgs) -> anyhow::Result<()> {
     let base = a.params.resolve()?;
-    base.validate()?;
+    let base_model = Model::new(base.clone())?;
     let axes = a
         .vary
         .iter()
         .map(|v| sweep::parse_vary(v))
         .collect::<Result<Vec<_>, _>>()?;
-    let total: usize = axes.iter().map(|x| x.values.len()).product();
-    if total > sweep::MAX_RUNS {
-        return Err(InputError::BadFlag {
-            flag: "vary".into(),
-            value: a.vary.join(" "),
-            reason: format!(
-                "the grid has {total} points, more than {}: split it or coarsen the steps",
-                sweep::MAX_RUNS
-            ),
-        }
-        .into());
-    }
-    let points = sweep::grid(&axes);
-    let (i, n) = match &a.shard {
+    let shard = match &a.shard {
         Some(s) => sweep::parse_shard(s)?,
         None => (1, 1),
     };
-    let part = sweep::shard(&points, i, n).to_vec();
-    let keep_curves = match a.curves {
-        Curves::Always => true,
-        Curves::Never => false,
-        Curves::Auto => points.len() <= 100,
-    };
-    recording::check_sweep_size(&base, part.len(), keep_curves)?;
-    let models = sweep::models(&base, &part)?;
-    recording::check_output_dir(&a.out_dir)?;
-    recording::install_interrupt_cleanup();
     let bar = if a.quiet {
         indicatif::ProgressBar::hidden()
     } else {
-        indicatif::ProgressBar::new(part.len() as u64).with_style(
+        indicatif::ProgressBar::new(0).with_style(
             indicatif::ProgressStyle::with_template(
                 "{bar:40} {pos}/{len} runs, {elapsed} elapsed, {eta} left",
             )
             .expect("valid template"),
         )
     };
-    let results = sweep::run_all(&models, &part, keep_curves, &|| bar.inc(1))?;
-    bar.finish_and_clear();
-    let suffix = if n > 1 {
-        format!(".shard-{i}-of-{n}")
-    } else {
-        String::new()
+    let on_done = {
+        let bar = bar.clone();
+        Box::new(move || bar.inc(1))
     };
-    let keys: Vec<&str> = axes.iter().map(|x| x.key).collect();
-    let header = format!(
-        "# kneesim {} sweep over {} ({} runs in all; this file: shard {i} of {n})\n{}",
-        recording::VERSION,
-        a.vary.join(" "),
-        points.len(),
-        toml::to_string(&base)?
-    );
-    let id = recording::sweep_recording_id(&base, &a.vary)?;
-    let name = format!("{}{suffix}.rrd", a.name);
-    let (path, ()) = recording::write_atomically(&a.out_dir, &name, id, |rec| {
-        recording::sweep::write(
-            &recording::Out::new(rec, false),
-            &results,
-            &keys,
-            &header,
-            i == 1,
-        )
-    })?;
-    eprintln!("wrote {}", path.display());
-    let mut csv = String::new();
-    if i == 1 {
-        csv.push_str(&sweep::csv_header(&keys));
-        csv.push('\n');
+    let mut req = crate::app::SweepRequest {
+        base,
+        axes,
+        vary: a.vary.clone(),
+        shard,
+        out_dir: a.out_dir.clone(),
+        name: a.name.clone(),
+        keep_curves: false,
+        on_done,
+    };
+    let points = sweep::grid(&req.axes)?;
+    let total = points.len();
+    req.keep_curves = match a.curves {
+        Curves::Always => true,
+        Curves::Never => false,
+        Curves::Auto => total <= 100,
+    };
+    let points = sweep::shard(&points, shard.0, shard.1).to_vec();
+    recording::check_sweep_size(&base_model, points.len(), req.keep_curves)?;
+    let models = sweep::models(&req.base, &points)?;
+    crate::output::check_dir(&a.out_dir)?;
+    crate::interrupt::install();
+    bar.set_length(points.len() as u64);
+    let paths = crate::app::run_sweep(&req, &points, &models, total)?;
+    bar.finish_and_clear();
+    for p in paths {
+        eprintln!("wrote {}", p.display());
     }
-    for r in &results {
-        csv.push_str(&sweep::csv_row(r));
-        csv.push('\n');
-    }
-    let csv_path = a.out_dir.join(format!("{}{suffix}.csv", a.name));
-    write_file_atomically(&csv_path, csv.as_bytes())?;
-    eprintln!("wrote {}", csv_path.display());
     Ok(())
-}
-
-/// The process exit code for an error: 2 for invalid input, 1 otherwise.
-pub fn exit_code(e: &anyhow::Error) -> i32 {
-    if e.chain().any(|c| c.downcast_ref::<InputError>().is_some()) {
-        crate::error::exit::INVALID_INPUT
-    } else {
-        crate::error::exit::FAILURE
-    }
 }

@@ -1,5 +1,6 @@
-//! Errors. [`InputError`] is everything the user can fix in the input (exit code 2); anything
-//! else that fails while running is an [`anyhow::Error`] (exit code 1).
+//! Errors and exit codes. [`InputError`] is everything the user can fix in the input (exit code
+//! 2); [`RunError`] is what a run returns, typed so that library callers can match on it. The
+//! process exit code is decided here, in [`exit_code`], and nowhere else.
 
 use thiserror::Error;
 
@@ -34,6 +35,10 @@ pub enum InputError {
         value: String,
         allowed: String,
     },
+
+    /// A limit that follows from several keys; the message names every one of them.
+    #[error("{message}")]
+    Limit { keys: Vec<String>, message: String },
 
     #[error("{field} is not a number and cannot be varied")]
     NotNumeric { field: String },
@@ -96,6 +101,33 @@ impl InputError {
             other => other,
         }
     }
+
+    /// The keys this error names (empty where it names none).
+    pub fn keys(&self) -> Vec<&str> {
+        match self {
+            Self::UnknownKey { key, .. } => vec![key],
+            Self::BadValue { field, .. }
+            | Self::OutOfRange { field, .. }
+            | Self::NotNumeric { field } => vec![field],
+            Self::Limit { keys, .. } => keys.iter().map(String::as_str).collect(),
+            Self::TooLarge { .. } => vec!["trajectory.dt_s", "recording.max_output_mib"],
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// What a run (a flexion, a sweep, a recording) can fail with.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// Invalid input, found while running (e.g. a posture the exoskeleton cannot reach).
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// Ctrl-C or SIGTERM: the run stopped and removed its partial output.
+    #[error("interrupted")]
+    Interrupted,
+    /// A file could not be written.
+    #[error("cannot write {path}: {reason}")]
+    Output { path: String, reason: String },
 }
 
 /// Process exit codes.
@@ -103,4 +135,21 @@ pub mod exit {
     pub const OK: i32 = 0;
     pub const FAILURE: i32 = 1;
     pub const INVALID_INPUT: i32 = 2;
+    /// 128 + SIGINT, as shells report an interrupted command.
+    pub const INTERRUPTED: i32 = 130;
+}
+
+/// The process exit code for an error: 2 invalid input, 130 interrupted, 1 anything else.
+pub fn exit_code(e: &anyhow::Error) -> i32 {
+    for cause in e.chain() {
+        if cause.downcast_ref::<InputError>().is_some() {
+            return exit::INVALID_INPUT;
+        }
+        match cause.downcast_ref::<RunError>() {
+            Some(RunError::Input(_)) => return exit::INVALID_INPUT,
+            Some(RunError::Interrupted) => return exit::INTERRUPTED,
+            _ => {}
+        }
+    }
+    exit::FAILURE
 }

@@ -4,7 +4,6 @@
 //! 6×6 linear system in the pin forces. SI units, flexion frame.
 
 use nalgebra::{Matrix2, Matrix6, Vector2, Vector6};
-use serde::{Deserialize, Serialize};
 
 pub use crate::planar::{cross, perp};
 
@@ -28,10 +27,10 @@ impl Bar {
 }
 
 /// Which of the two loop-closure solutions K takes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Assembly {
     /// The intersection nearest K at the previous sample, from K = Ci at the fitting (MODEL.md).
+    #[default]
     Continuity,
     /// The intersection nearest Ci at every sample (an alternative reading; switches branch where
     /// the dyad goes straight).
@@ -50,6 +49,8 @@ pub struct Dyad {
     pub upper: Bar,
     /// Runs from K through O.
     pub lower: Bar,
+    /// η, the links' mass-to-length ratio [kg/m].
+    pub eta: f64,
     pub gravity: Vector2<f64>,
     pub assembly: Assembly,
     /// Condition number above which the Newton–Euler system counts as singular.
@@ -66,6 +67,8 @@ pub struct DyadPosition {
     pub u2: Vector2<f64>,
     /// Signed angle from u₁ to u₂ [rad]; 0 when the dyad is straight.
     pub bend: f64,
+    /// The free end of the lower link, which runs from K through O [m].
+    pub lower_end: Vector2<f64>,
 }
 
 /// Link angular velocities and accelerations (counter-clockwise positive) and centroid motion.
@@ -159,12 +162,8 @@ impl Dyad {
             u1,
             u2,
             bend: cross(u1, u2).atan2(u1.dot(&u2)),
+            lower_end: k + self.lower.length * u2,
         }
-    }
-
-    /// The free end of the lower link, which runs from K through O [m].
-    pub fn lower_link_end(&self, p: &DyadPosition) -> Vector2<f64> {
-        p.k + self.lower.length * p.u2
     }
 
     /// The loop-closure Jacobian [L₁ J u₁, L₂ J u₂] (maps link rates to v_O).

@@ -5,6 +5,92 @@ use nalgebra::Vector2;
 
 use crate::trajectory::Motion;
 
+/// The two knee models compared throughout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum KneeCase {
+    Bjk,
+    Pj,
+}
+
+impl KneeCase {
+    pub const ALL: [KneeCase; 2] = [KneeCase::Bjk, KneeCase::Pj];
+
+    /// Entity-path and column name.
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Bjk => "bjk",
+            Self::Pj => "pj",
+        }
+    }
+
+    /// Display name.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Bjk => "BJK",
+            Self::Pj => "PJ",
+        }
+    }
+}
+
+/// One value per knee model, indexed by [`KneeCase`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PerKnee<T> {
+    pub bjk: T,
+    pub pj: T,
+}
+
+impl<T> PerKnee<T> {
+    pub fn from_fn(mut f: impl FnMut(KneeCase) -> T) -> Self {
+        Self {
+            bjk: f(KneeCase::Bjk),
+            pj: f(KneeCase::Pj),
+        }
+    }
+
+    /// The same, stopping at the first error.
+    pub fn try_from_fn<E>(mut f: impl FnMut(KneeCase) -> Result<T, E>) -> Result<Self, E> {
+        Ok(Self {
+            bjk: f(KneeCase::Bjk)?,
+            pj: f(KneeCase::Pj)?,
+        })
+    }
+
+    pub fn map<U>(&self, mut f: impl FnMut(KneeCase, &T) -> U) -> PerKnee<U> {
+        PerKnee {
+            bjk: f(KneeCase::Bjk, &self.bjk),
+            pj: f(KneeCase::Pj, &self.pj),
+        }
+    }
+
+    /// (case, value) in [`KneeCase::ALL`] order.
+    pub fn iter(&self) -> impl Iterator<Item = (KneeCase, &T)> {
+        [(KneeCase::Bjk, &self.bjk), (KneeCase::Pj, &self.pj)].into_iter()
+    }
+
+    pub fn iter_mut(&mut self) -> impl Iterator<Item = (KneeCase, &mut T)> {
+        [(KneeCase::Bjk, &mut self.bjk), (KneeCase::Pj, &mut self.pj)].into_iter()
+    }
+}
+
+impl<T> std::ops::Index<KneeCase> for PerKnee<T> {
+    type Output = T;
+    fn index(&self, c: KneeCase) -> &T {
+        match c {
+            KneeCase::Bjk => &self.bjk,
+            KneeCase::Pj => &self.pj,
+        }
+    }
+}
+
+impl<T> std::ops::IndexMut<KneeCase> for PerKnee<T> {
+    fn index_mut(&mut self, c: KneeCase) -> &mut T {
+        match c {
+            KneeCase::Bjk => &mut self.bjk,
+            KneeCase::Pj => &mut self.pj,
+        }
+    }
+}
+
 /// Radial unit vector of the calf, e_r = (cos θ, −sin θ) (flexion frame, MODEL.md §1).
 pub fn e_r(theta: f64) -> Vector2<f64> {
     Vector2::new(theta.cos(), -theta.sin())

@@ -4,27 +4,38 @@
 //! recordings.
 //!
 //! The modules follow the pipeline: [`params`] → [`model`] → [`trajectory`] → [`contact`] →
-//! [`knee`] → [`exoskeleton`] → [`dynamics`] → [`flexion`] → [`recording`]. Physics modules are
-//! pure functions over plain data; only [`recording`] and [`readback`] know Rerun.
+//! [`knee`] → [`exoskeleton`] → [`dynamics`] → [`run`] (the driver) → writers ([`csv`], and
+//! with the `recording` feature, on by default, `recording`). Everything but `recording`,
+//! `readback`, `app` and `cli` builds without Rerun (`cargo test --no-default-features`).
 
-pub mod cli;
 pub mod contact;
+pub mod csv;
 pub mod dynamics;
 pub mod error;
 pub mod exoskeleton;
-pub mod flexion;
+pub mod interrupt;
 pub mod knee;
 pub mod model;
+pub mod output;
 pub mod params;
 pub mod planar;
-pub mod trajectory;
-
-pub use error::InputError;
-pub use model::{KneeCase, Model};
-pub use params::Params;
-pub mod readback;
-pub mod recording;
+pub mod run;
 pub mod summary;
 pub mod sweep;
+pub mod trajectory;
 
+#[cfg(feature = "recording")]
+pub mod app;
+#[cfg(feature = "recording")]
+pub mod cli;
+#[cfg(feature = "recording")]
+pub mod readback;
+#[cfg(feature = "recording")]
+pub mod recording;
+
+pub use error::{InputError, RunError};
+pub use knee::{KneeCase, PerKnee};
+pub use model::Model;
+pub use params::Params;
+#[cfg(feature = "recording")]
 pub use readback::{RecordingFile, SeriesRow, nearest_theta, nearest_time, read_series, round_sig};

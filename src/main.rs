@@ -1,4 +1,5 @@
-//! `kneesim`: parse, dispatch, map errors to exit codes (0 ok, 1 failure, 2 invalid input).
+//! `kneesim`: parse, dispatch, map errors to exit codes (0 ok, 1 failure, 2 invalid input,
+//! 130 interrupted).
 
 use clap::Parser as _;
 
@@ -6,6 +7,6 @@ fn main() {
     let cli = kneesim::cli::Cli::parse();
     if let Err(e) = kneesim::cli::run(cli) {
         eprintln!("error: {e:#}");
-        std::process::exit(kneesim::cli::exit_code(&e));
+        std::process::exit(kneesim::error::exit_code(&e));
     }
 }

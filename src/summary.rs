@@ -1,14 +1,17 @@
 //! `kneesim summary`: the numbers the paper reports, computed by this model, as a readable
-//! table. The same [`Summary`] feeds the README's comparison table and the tests.
+//! table ([`Summary`]'s `Display`) and as the README's comparison table
+//! ([`Summary::markdown`]).
 
 use std::fmt::Write as _;
 
-use crate::contact::{self, ContactModel, ContactSample};
+use crate::contact::{ContactModel, ContactSample};
 use crate::dynamics::{CaseSample, inverse_dynamics};
+use crate::error::{InputError, RunError};
 use crate::exoskeleton::Assembly;
-use crate::flexion::{FlexionRun, FlexionSummary};
-use crate::model::{KneeCase, Model};
+use crate::knee::{KneeCase, PerKnee};
+use crate::model::Model;
 use crate::params::Params;
+use crate::run::{FlexionRun, FlexionSummary};
 use crate::trajectory::Side;
 use nalgebra::Vector2;
 
@@ -24,8 +27,7 @@ pub struct LoadRow {
     pub label: String,
     pub theta_deg: f64,
     pub t: f64,
-    /// [BJK, PJ].
-    pub cases: [CaseSample; 2],
+    pub cases: PerKnee<CaseSample>,
 }
 
 /// f_r either side of θ = 0 at one η, for both assembly readings.
@@ -36,11 +38,11 @@ pub struct ZeroCrossing {
     /// The samples either side of θ = 0 (None: the motion does not cross 0).
     pub theta_before_deg: Option<f64>,
     pub theta_after_deg: Option<f64>,
-    /// [BJK, PJ] (before, after) with the exoskeleton; None where singular.
-    pub exo: [(Option<f64>, Option<f64>); 2],
+    /// (before, after) with the exoskeleton; None where singular.
+    pub exo: PerKnee<(Option<f64>, Option<f64>)>,
     /// The same with K nearest Ci at every sample (the alternative assembly reading).
-    pub exo_nearest_ci: [(Option<f64>, Option<f64>); 2],
-    pub no_exo: [(Option<f64>, Option<f64>); 2],
+    pub exo_nearest_ci: PerKnee<(Option<f64>, Option<f64>)>,
+    pub no_exo: PerKnee<(Option<f64>, Option<f64>)>,
 }
 
 /// Contact-kinematics numbers (Sec. 3.1).
@@ -86,7 +88,7 @@ pub struct Summary {
 }
 
 /// Runs everything the summary needs, streaming the run (memory does not grow with dt).
-pub fn compute(model: &Model) -> anyhow::Result<Summary> {
+pub fn compute(model: &Model) -> Result<Summary, RunError> {
     // The table's instants and the grid samples whose assembly branch they follow.
     let mut wanted = Vec::new();
     for &deg in &TABLE_ANGLES_DEG {
@@ -108,21 +110,20 @@ pub fn compute(model: &Model) -> anyhow::Result<Summary> {
         } else {
             &[(Side::After, "")]
         };
-        let i = ((t / model.grid.dt()).round() as usize).min(model.grid.len() - 1);
+        let i = model.sample_index(t);
         for &(side, suffix) in sides {
             wanted.push((format!("{deg}°{suffix}"), deg, t, side, i));
         }
     }
-    let mut hints = vec![[Vector2::zeros(); 2]; wanted.len()];
+    let mut hints = vec![PerKnee::<Vector2<f64>>::default(); wanted.len()];
     let mut flexion = FlexionSummary::default();
-    let mut run = FlexionRun::new(model, false)?;
-    while let Some(chunk) = run.next_chunk(1 << 14) {
+    for chunk in FlexionRun::new(model, false)? {
         let chunk = chunk?;
         flexion.update(&chunk);
         for s in &chunk {
             for (w, h) in wanted.iter().zip(hints.iter_mut()) {
                 if w.4 == s.index {
-                    *h = [s.cases[0].dyad.k, s.cases[1].dyad.k];
+                    *h = s.cases.map(|_, c| c.dyad.k);
                 }
             }
         }
@@ -138,14 +139,14 @@ pub fn compute(model: &Model) -> anyhow::Result<Summary> {
     }
     let mut zero_crossings = Vec::new();
     for &(eta, before, after) in &PAPER_ZERO_CROSSING {
-        zero_crossings.push(zero_crossing(&model.params, eta, (before, after))?);
+        zero_crossings.push(zero_crossing(model.params(), eta, (before, after))?);
     }
     Ok(Summary {
-        eta: model.params.exo.eta_kg_per_m,
+        eta: model.dyads.bjk.eta,
         rows,
         flexion,
         zero_crossings,
-        contact: contact_summary(&model.params)?,
+        contact: contact_summary(model)?,
         switch_angles_deg: model.profile.switch_angles().map(f64::to_degrees),
     })
 }
@@ -155,70 +156,51 @@ pub fn evaluate_at(
     model: &Model,
     t: f64,
     side: Side,
-    near: [Vector2<f64>; 2],
-) -> anyhow::Result<[CaseSample; 2]> {
+    near: PerKnee<Vector2<f64>>,
+) -> Result<PerKnee<CaseSample>, InputError> {
     let motion = model.profile.at_side(t, side);
-    let mut out = Vec::with_capacity(2);
-    for (c, k) in near.iter().enumerate() {
-        out.push(
-            inverse_dynamics(&model.calf, &model.knees[c], &model.dyads[c], &motion, *k)
-                .map_err(|u| anyhow::anyhow!("unreachable posture at t = {t}: |AO| = {}", u.ao))?,
-        );
-    }
-    Ok([out[0], out[1]])
+    PerKnee::try_from_fn(|c| {
+        let dyad = &model.dyads[c];
+        inverse_dynamics(&model.calf, &model.knees[c], dyad, &motion, near[c])
+            .map_err(|u| crate::model::unreachable(dyad, c, &motion, u))
+    })
 }
 
-fn zero_crossing(base: &Params, eta: f64, paper: (f64, f64)) -> anyhow::Result<ZeroCrossing> {
-    let run = |assembly: Assembly| -> anyhow::Result<FlexionSummary> {
+fn zero_crossing(base: &Params, eta: f64, paper: (f64, f64)) -> Result<ZeroCrossing, RunError> {
+    let run = |assembly: Assembly| -> Result<FlexionSummary, RunError> {
         let mut p = base.clone();
         p.exo.eta_kg_per_m = eta;
         p.exo.assembly = assembly;
-        let model = Model::new(p)?;
-        let mut s = FlexionSummary::default();
-        let mut run = FlexionRun::new(&model, false)?;
-        while let Some(chunk) = run.next_chunk(1 << 14) {
-            s.update(&chunk?);
-        }
-        Ok(s)
+        FlexionRun::new(&Model::new(p)?, false)?.summarise()
     };
     let (cont, near) = (run(Assembly::Continuity)?, run(Assembly::NearestCi)?);
-    let pick = |s: &FlexionSummary,
-                f: fn(&crate::flexion::CaseSummary) -> (Option<f64>, Option<f64>)| {
-        [f(&s.cases[0]), f(&s.cases[1])]
-    };
-    let b = &cont.cases[0];
+    let b = &cont.cases.bjk;
     Ok(ZeroCrossing {
         eta,
         paper,
         theta_before_deg: b.theta_before_zero.map(f64::to_degrees),
         theta_after_deg: b.theta_after_zero.map(f64::to_degrees),
-        exo: pick(&cont, |c| (c.f_r_before_zero, c.f_r_after_zero)),
-        exo_nearest_ci: pick(&near, |c| (c.f_r_before_zero, c.f_r_after_zero)),
-        no_exo: pick(&cont, |c| {
-            (c.f_r_no_exo_before_zero, c.f_r_no_exo_after_zero)
-        }),
+        exo: cont.cases.map(|_, c| (c.f_r_before_zero, c.f_r_after_zero)),
+        exo_nearest_ci: near.cases.map(|_, c| (c.f_r_before_zero, c.f_r_after_zero)),
+        no_exo: cont
+            .cases
+            .map(|_, c| (c.f_r_no_exo_before_zero, c.f_r_no_exo_after_zero)),
     })
 }
 
-/// Contact samples of one model on the contact scenario's grid.
-pub fn contact_run(model: &ContactModel, thetas: &[f64]) -> anyhow::Result<Vec<ContactSample>> {
-    Ok(model
-        .solve(thetas)?
-        .iter()
-        .map(|s| model.sample(s))
-        .collect())
-}
-
 /// The first θ in [lo, hi] where Model 2's contact x crosses zero (bisection on the integration).
-fn first_zero(model: &ContactModel, grid: &[f64], xs: &[f64]) -> anyhow::Result<Option<f64>> {
-    let Some(k) = xs.iter().position(|x| *x < 0.0) else {
+fn first_zero(
+    model: &ContactModel,
+    samples: &[ContactSample],
+) -> Result<Option<f64>, crate::contact::ContactError> {
+    let Some(k) = samples.iter().position(|s| s.contact.x < 0.0) else {
         return Ok(None);
     };
     if k == 0 {
-        return Ok(Some(grid[0]));
+        return Ok(Some(samples[0].state.theta));
     }
-    let (mut lo, mut hi) = (grid[k - 1], grid[k]);
-    let start = model.solve(&[lo])?[0];
+    let (mut lo, mut hi) = (samples[k - 1].state.theta, samples[k].state.theta);
+    let start = samples[k - 1].state;
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
         let x = model.sample(&model.advance(&start, mid)?).contact.x;
@@ -232,67 +214,60 @@ fn first_zero(model: &ContactModel, grid: &[f64], xs: &[f64]) -> anyhow::Result<
 }
 
 /// The contact numbers of Sec. 3.1 from the three models.
-pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
-    let cp = &p.contact;
-    let models = contact::paper_models(cp);
-    let grid = contact::theta_grid(cp);
-    let runs: Vec<Vec<ContactSample>> = models
-        .iter()
-        .map(|m| contact_run(m, &grid))
-        .collect::<anyhow::Result<_>>()?;
-    let mut angles = vec![cp.theta_min_deg];
+pub fn contact_summary(model: &Model) -> Result<ContactSummary, InputError> {
+    let sc = &model.contact;
+    let res = sc.results()?;
+    let (lo, hi) = (sc.thetas[0], *sc.thetas.last().expect("grid"));
+    let mut angles = vec![lo];
     angles.extend(
         (0..)
-            .map(|k| 10.0 * k as f64)
-            .take_while(|a| *a <= cp.theta_max_deg + 1e-9),
+            .map(|k| (10.0 * k as f64).to_radians())
+            .take_while(|a| *a <= hi + 1e-9),
     );
-    let at: Vec<Vec<ContactSample>> = models
+    let at: Vec<Vec<ContactSample>> = sc
+        .models
         .iter()
-        .map(|m| {
-            contact_run(
-                m,
-                &angles.iter().map(|a| a.to_radians()).collect::<Vec<_>>(),
-            )
+        .enumerate()
+        .map(|(i, m)| {
+            Ok(m.solve(&angles)
+                .map_err(|e| crate::model::contact_input_error(i, e))?
+                .iter()
+                .map(|s| m.sample(s))
+                .collect())
         })
-        .collect::<anyhow::Result<_>>()?;
+        .collect::<Result<_, InputError>>()?;
     let positions = angles
         .iter()
         .enumerate()
         .map(|(i, a)| {
             (
-                *a,
+                a.to_degrees(),
                 [at[0][i].contact.x, at[1][i].contact.x, at[2][i].contact.x],
             )
         })
         .collect();
-    let ratios1: Vec<f64> = runs[0]
+    let ratios1: Vec<f64> = res.samples[0]
         .iter()
         .filter(|s| s.state.theta.abs() > 1e-9)
         .map(|s| s.s_roll() / s.s_slide())
         .collect();
-    let m3 = &runs[2];
+    let m3 = &res.samples[2];
     let (first, last) = (m3.first().expect("grid"), m3.last().expect("grid"));
     let ratio_of_means = (last.s_roll() - first.s_roll()) / (last.s_slide() - first.s_slide());
-    let mut pointwise: Vec<f64> = contact::roll_slide_ratios(m3)
-        .into_iter()
-        .flatten()
-        .collect();
+    let mut pointwise: Vec<f64> = res.ratios[2].iter().flatten().copied().collect();
     pointwise.sort_by(f64::total_cmp);
     let median = pointwise.get(pointwise.len() / 2).copied();
-    let zero = models[2].sample(&models[2].initial_state());
+    let model3 = &sc.models[2];
+    let zero = model3.sample(&model3.initial_state());
     let backward: Vec<f64> = m3
         .iter()
         .filter(|s| s.ds_slide < 0.0)
         .map(|s| s.state.theta.to_degrees())
         .collect();
-    let xs2: Vec<f64> = runs[1].iter().map(|s| s.contact.x).collect();
-    let eq8 = crate::knee::Polynomial::new(p.knee.eq8_mm.clone());
     let diffs: Vec<(f64, f64)> = m3
         .iter()
-        .map(|s| {
-            let r = models[2].derived_radial(&s.state).expect("Model 3").r;
-            (r - eq8.value(s.state.theta), s.state.theta.to_degrees())
-        })
+        .zip(res.derived_r_mm.iter().zip(&res.eq8_mm))
+        .map(|(s, (d, e))| (d - e, s.state.theta.to_degrees()))
         .collect();
     let largest = |lo: f64, hi: f64| {
         diffs
@@ -303,8 +278,8 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
             .map_or((0.0, f64::NAN), |(d, deg)| (d.abs(), deg))
     };
     let max_diff = largest(f64::NEG_INFINITY, f64::INFINITY);
-    let t = &p.trajectory;
-    let max_diff_flexion = largest(t.theta_start_deg, t.theta_end_deg);
+    let p = &model.profile;
+    let max_diff_flexion = largest(p.theta_start.to_degrees(), p.theta_end.to_degrees());
     Ok(ContactSummary {
         positions,
         model1_ratio_min_max: (
@@ -316,18 +291,20 @@ pub fn contact_summary(p: &Params) -> anyhow::Result<ContactSummary> {
         model3_median_ratio: median,
         model3_ratio_at_zero: zero.roll_slide_ratio().unwrap_or(f64::NAN),
         model3_forward_sliding_deg: backward.first().zip(backward.last()).map(|(a, b)| (*a, *b)),
-        model2_negative_from_deg: first_zero(&models[1], &grid, &xs2)?.map(f64::to_degrees),
+        model2_negative_from_deg: first_zero(&sc.models[1], &res.samples[1])
+            .map_err(|e| crate::model::contact_input_error(1, e))?
+            .map(f64::to_degrees),
         model3_min_x: m3.iter().map(|s| s.contact.x).fold(f64::INFINITY, f64::min),
         max_r_difference_mm: max_diff,
         max_r_difference_flexion_mm: max_diff_flexion,
-        r_difference_at_zero_mm: models[2]
-            .derived_radial(&models[2].initial_state())
+        r_difference_at_zero_mm: model3
+            .derived_radial(&model3.initial_state())
             .expect("Model 3")
             .r
-            - eq8.value(0.0),
+            - sc.eq8_mm.value(0.0),
         model3_s_roll_end: (
             last.s_roll(),
-            contact::eq7_displacements(&cp.model3, cp.theta_max_deg.to_radians()).0,
+            model3.eq7_displacements(hi).expect("Model 3's Eq. 7").0,
         ),
     })
 }
@@ -395,7 +372,7 @@ impl std::fmt::Display for Summary {
             let exo = |c: &CaseSample, g: fn(&crate::dynamics::CalfLoads) -> f64| {
                 c.exo.as_ref().ok().map(|e| g(&e.loads))
             };
-            let [b, p] = &r.cases;
+            let (b, p) = (&r.cases.bjk, &r.cases.pj);
             let _ = writeln!(
                 s,
                 "{:<22} {:>9.4} | {} {} {} {} | {} {} {} {} | {} {} {} {}",
@@ -448,10 +425,10 @@ impl std::fmt::Display for Summary {
                 "{:>10.2} {:>18} | {:>22} | {:>22} | {:>22} | {:>22}",
                 z.eta,
                 format!("({}, {})", z.paper.0, z.paper.1),
-                pair(z.exo[0]),
-                pair(z.exo[1]),
-                pair(z.exo_nearest_ci[0]),
-                pair(z.no_exo[0]),
+                pair(z.exo.bjk),
+                pair(z.exo.pj),
+                pair(z.exo_nearest_ci.bjk),
+                pair(z.no_exo.bjk),
             );
         }
         match self

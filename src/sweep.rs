@@ -1,13 +1,14 @@
-//! Parameter sweeps: grids over any numeric parameters, run on all cores, in an order that
-//! does not depend on scheduling, and shardable across machines (`--shard i/n`).
+//! Parameter sweeps: grids over any numeric parameters, run on all cores, handed to exporters
+//! in grid order whatever the scheduling, and shardable across machines (`--shard i/n`).
 
 use rayon::prelude::*;
 
 use crate::dynamics::LOAD_COMPONENTS;
-use crate::error::InputError;
-use crate::flexion::{FlexionRun, FlexionSummary};
-use crate::model::{KneeCase, Model};
+use crate::error::{InputError, RunError};
+use crate::knee::PerKnee;
+use crate::model::Model;
 use crate::params::{Params, resolve_key};
+use crate::run::{Exporter, FlexionRun, FlexionSample, FlexionSummary, drive};
 
 /// The most points a sweep grid may have.
 pub const MAX_RUNS: usize = 100_000;
@@ -31,6 +32,9 @@ pub fn parse_vary(spec: &str) -> Result<SweepAxis, InputError> {
         .split_once('=')
         .ok_or_else(|| bad("expected KEY=START:STOP:STEP or KEY=V1,V2,..."))?;
     let key = resolve_key(key.trim())?;
+    if !crate::params::field(key).expect("resolved").kind.is_numeric() {
+        return Err(InputError::NotNumeric { field: key.into() });
+    }
     let num = |s: &str| {
         s.trim()
             .parse::<f64>()
@@ -48,8 +52,8 @@ pub fn parse_vary(spec: &str) -> Result<SweepAxis, InputError> {
             return Err(bad("a range needs STOP >= START and STEP > 0"));
         }
         let n = ((b - a) / step + 1e-9).floor() as usize;
-        if n > 100_000 {
-            return Err(bad("more than 100000 values"));
+        if n > MAX_RUNS {
+            return Err(bad(&format!("more than {MAX_RUNS} values")));
         }
         (0..=n).map(|i| a + step * i as f64).collect()
     } else {
@@ -68,10 +72,27 @@ pub struct SweepPoint {
     pub assignments: Vec<(&'static str, f64)>,
 }
 
-/// The Cartesian grid of the axes, the last axis varying fastest.
-pub fn grid(axes: &[SweepAxis]) -> Vec<SweepPoint> {
-    let total: usize = axes.iter().map(|a| a.values.len()).product();
-    (0..total)
+/// The Cartesian grid of the axes, the last axis varying fastest; refused above [`MAX_RUNS`].
+pub fn grid(axes: &[SweepAxis]) -> Result<Vec<SweepPoint>, InputError> {
+    let total = axes
+        .iter()
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+        .filter(|n| *n <= MAX_RUNS)
+        .ok_or_else(|| InputError::BadFlag {
+            flag: "vary".into(),
+            value: axes
+                .iter()
+                .map(|a| format!("{} ({} values)", a.key, a.values.len()))
+                .collect::<Vec<_>>()
+                .join(" × "),
+            reason: format!(
+                "the grid has {} points, more than {MAX_RUNS}: split it or coarsen the steps",
+                axes.iter()
+                    .map(|a| a.values.len() as f64)
+                    .product::<f64>()
+            ),
+        })?;
+    Ok((0..total)
         .map(|index| {
             let mut rest = index;
             let mut assignments = vec![("", 0.0); axes.len()];
@@ -82,7 +103,7 @@ pub fn grid(axes: &[SweepAxis]) -> Vec<SweepPoint> {
             }
             SweepPoint { index, assignments }
         })
-        .collect()
+        .collect())
 }
 
 /// Parses `i/n` (1-based i).
@@ -110,20 +131,45 @@ pub fn shard(points: &[SweepPoint], i: usize, n: usize) -> &[SweepPoint] {
     &points[(i - 1) * len / n..i * len / n]
 }
 
-/// The knee loads with the exoskeleton per sample, per case: [case][f_r, f_θ, τ_a].
+/// The knee loads with the exoskeleton per sample, per case, per load (f_r, f_θ, τ_a).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Curves {
     pub t: Vec<f64>,
     pub theta: Vec<f64>,
-    pub loads: [[Vec<Option<f64>>; 3]; 2],
+    pub loads: PerKnee<[Vec<Option<f64>>; 3]>,
+}
+
+impl Exporter<[FlexionSample]> for Curves {
+    fn export(&mut self, chunk: &[FlexionSample]) -> Result<(), RunError> {
+        for s in chunk {
+            self.t.push(s.motion.t);
+            self.theta.push(s.motion.theta);
+            for (case, c) in s.cases.iter() {
+                let exo = c.exo.as_ref().ok();
+                for (j, (_, _, f)) in LOAD_COMPONENTS.iter().enumerate() {
+                    self.loads[case][j].push(exo.map(|e| f(&e.loads)));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The outcome of one grid point.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RunResult {
+pub struct PointResult {
     pub point: SweepPoint,
     pub summary: FlexionSummary,
     pub curves: Option<Curves>,
+}
+
+/// The parameters of one point: `base` with the point's values set.
+pub fn point_params(base: &Params, p: &SweepPoint) -> Result<Params, InputError> {
+    let mut params = base.clone();
+    for (k, v) in &p.assignments {
+        params.set_f64(k, *v)?;
+    }
+    Ok(params)
 }
 
 /// Builds and validates the model of every point before any work starts.
@@ -131,11 +177,7 @@ pub fn models(base: &Params, points: &[SweepPoint]) -> Result<Vec<Model>, InputE
     points
         .iter()
         .map(|p| {
-            let mut params = base.clone();
-            for (k, v) in &p.assignments {
-                params.set(k, &format!("{v:?}"))?;
-            }
-            Model::new(params).map_err(|e| InputError::BadFlag {
+            Model::new(point_params(base, p)?).map_err(|e| InputError::BadFlag {
                 flag: "vary".into(),
                 value: describe(p),
                 reason: e.to_string(),
@@ -154,101 +196,68 @@ pub fn describe(p: &SweepPoint) -> String {
 }
 
 /// Runs one model, keeping the load curves if asked.
-pub fn run_one(model: &Model, point: SweepPoint, keep_curves: bool) -> anyhow::Result<RunResult> {
-    let mut summary = FlexionSummary::default();
-    let mut curves = keep_curves.then(Curves::default);
-    let mut run = FlexionRun::new(model, false)?;
-    while let Some(chunk) = run.next_chunk(1 << 16) {
-        let chunk = chunk?;
-        summary.update(&chunk);
-        if let Some(c) = curves.as_mut() {
-            for s in &chunk {
-                c.t.push(s.motion.t);
-                c.theta.push(s.motion.theta);
-                for case in KneeCase::ALL {
-                    let exo = s.case(case).exo.as_ref().ok();
-                    for (j, (_, _, f)) in LOAD_COMPONENTS.iter().enumerate() {
-                        c.loads[case as usize][j].push(exo.map(|e| f(&e.loads)));
-                    }
-                }
-            }
-        }
-    }
-    Ok(RunResult {
+pub fn run_one(model: &Model, point: SweepPoint, keep_curves: bool) -> Result<PointResult, RunError> {
+    let run = FlexionRun::new(model, false)?;
+    let (summary, curves) = if keep_curves {
+        let mut curves = Curves::default();
+        (drive(run, &mut [&mut curves])?, Some(curves))
+    } else {
+        (run.summarise()?, None)
+    };
+    Ok(PointResult {
         point,
         summary,
         curves,
     })
 }
 
-/// Runs all points on all cores; results come back in grid order whatever the scheduling.
-pub fn run_all(
+/// Runs all points on all cores and hands the results to `exporter` in grid order, whatever
+/// the scheduling. With curves, points run in batches of one per core so that only one batch
+/// of curves is held in memory; `on_done` is called after each point.
+pub fn run_points(
     models: &[Model],
     points: &[SweepPoint],
     keep_curves: bool,
     on_done: &(dyn Fn() + Sync),
-) -> anyhow::Result<Vec<RunResult>> {
-    models
-        .par_iter()
-        .zip(points.par_iter())
-        .map(|(m, p)| {
-            let r = run_one(m, p.clone(), keep_curves);
-            on_done();
-            r
-        })
-        .collect()
-}
-
-/// CSV header for the varied keys.
-pub fn csv_header(keys: &[&str]) -> String {
-    let mut cols: Vec<String> = vec!["run".into()];
-    cols.extend(keys.iter().map(|k| (*k).to_owned()));
-    for c in KneeCase::ALL {
-        let k = c.key();
-        for name in [
-            "peak_abs_f_r_exo",
-            "peak_abs_f_theta_exo",
-            "peak_abs_tau_a_exo",
-            "peak_abs_f_r_no_exo",
-            "f_r_before_zero",
-            "f_r_after_zero",
-            "max_condition",
-            "singular_samples",
-            "r_growth_mm",
-        ] {
-            cols.push(format!("{k}_{name}"));
+    exporter: &mut dyn Exporter<PointResult>,
+) -> Result<(), RunError> {
+    let batch = if keep_curves {
+        rayon::current_num_threads().max(1)
+    } else {
+        points.len().max(1)
+    };
+    for (ms, ps) in models.chunks(batch).zip(points.chunks(batch)) {
+        let results: Vec<PointResult> = ms
+            .par_iter()
+            .zip(ps.par_iter())
+            .map(|(m, p)| {
+                let r = run_one(m, p.clone(), keep_curves);
+                on_done();
+                r
+            })
+            .collect::<Result<_, _>>()?;
+        for r in &results {
+            exporter.export(r)?;
         }
     }
-    cols.join(",")
+    exporter.finish()
 }
 
-/// One CSV row per run (empty fields where undefined).
-pub fn csv_row(r: &RunResult) -> String {
-    let f = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
-    let mut cols = vec![r.point.index.to_string()];
-    cols.extend(r.point.assignments.iter().map(|(_, v)| format!("{v}")));
-    for s in &r.summary.cases {
-        cols.extend([
-            f(Some(s.peak_abs_f_r_exo)),
-            f(Some(s.peak_abs_f_theta_exo)),
-            f(Some(s.peak_abs_tau_a_exo)),
-            f(Some(s.peak_abs_f_r_no_exo)),
-            f(s.f_r_before_zero),
-            f(s.f_r_after_zero),
-            f(Some(s.max_condition)),
-            s.singular_samples.to_string(),
-            f(Some(s.r_growth * 1e3)),
-        ]);
+/// Collects results in memory.
+impl Exporter<PointResult> for Vec<PointResult> {
+    fn export(&mut self, r: &PointResult) -> Result<(), RunError> {
+        self.push(r.clone());
+        Ok(())
     }
-    cols.join(",")
 }
 
-/// The η values of `eta_sweep.rrd`: min to max every step, both ends included [kg/m].
-pub fn eta_values(p: &Params) -> Vec<f64> {
-    let s = &p.eta_sweep;
-    let n =
-        ((s.eta_max_kg_per_m - s.eta_min_kg_per_m) / s.eta_step_kg_per_m + 1e-9).floor() as usize;
-    (0..=n)
-        .map(|i| s.eta_min_kg_per_m + s.eta_step_kg_per_m * i as f64)
-        .collect()
+/// Runs all points and returns their results in grid order.
+pub fn run_all(
+    models: &[Model],
+    points: &[SweepPoint],
+    keep_curves: bool,
+) -> Result<Vec<PointResult>, RunError> {
+    let mut out = Vec::with_capacity(points.len());
+    run_points(models, points, keep_curves, &|| {}, &mut out)?;
+    Ok(out)
 }

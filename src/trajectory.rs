@@ -113,6 +113,8 @@ pub struct TimeGrid {
     /// Number of intervals; there are `intervals + 1` samples.
     pub intervals: u64,
     pub duration: f64,
+    /// The spacing asked for (the actual one, [`TimeGrid::dt`], is at most this) [s].
+    pub requested_dt: f64,
 }
 
 impl TimeGrid {
@@ -123,6 +125,7 @@ impl TimeGrid {
         Self {
             intervals: n,
             duration,
+            requested_dt: dt,
         }
     }
 

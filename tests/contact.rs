@@ -303,7 +303,7 @@ fn the_model3_knee_carries_the_derived_r_into_the_dynamics() {
         let direct = m
             .derived_radial(&m.solve(&[th]).expect("integration")[0])
             .expect("calf centre");
-        let knee = model.knees[0].radial(th);
+        let knee = model.knees.bjk.radial(th);
         assert!((knee.r * 1e3 - direct.r).abs() < 1e-9, "r at {th}");
         assert!((knee.dr * 1e3 - direct.dr).abs() < 1e-7, "r′ at {th}");
         assert!((knee.ddr * 1e3 - direct.ddr).abs() < 1e-5, "r″ at {th}");

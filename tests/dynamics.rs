@@ -3,7 +3,7 @@
 
 use kneesim::dynamics::{CaseSample, inverse_dynamics};
 use kneesim::exoskeleton::cross;
-use kneesim::flexion::{FlexionRun, FlexionSample};
+use kneesim::run::{FlexionRun, FlexionSample};
 use kneesim::knee::{KneeModel, e_r, e_theta};
 use kneesim::trajectory::Motion;
 use kneesim::{InputError, KneeCase, Model, Params};
@@ -24,9 +24,20 @@ fn run(m: &Model) -> Vec<FlexionSample> {
 
 /// Both knees at one instant, K on the branch nearest `near`.
 fn at(m: &Model, motion: &Motion, near: [Vector2<f64>; 2]) -> [CaseSample; 2] {
-    [0, 1].map(|i| {
-        inverse_dynamics(&m.calf, &m.knees[i], &m.dyads[i], motion, near[i]).expect("reachable")
+    KneeCase::ALL.map(|c| {
+        inverse_dynamics(&m.calf, &m.knees[c], &m.dyads[c], motion, near[c as usize])
+            .expect("reachable")
     })
+}
+
+/// Both cases of a sample in [`KneeCase::ALL`] order.
+fn cases(s: &FlexionSample) -> [CaseSample; 2] {
+    [s.cases.bjk, s.cases.pj]
+}
+
+/// The dyads in [`KneeCase::ALL`] order.
+fn dyads(m: &Model) -> [kneesim::exoskeleton::Dyad; 2] {
+    [m.dyads.bjk, m.dyads.pj]
 }
 
 #[test]
@@ -60,7 +71,7 @@ fn static_exoskeleton_carries_its_own_weight() {
     // At rest the pin forces at A and O together hold the links' weight (vertical balance of
     // the dyad), whatever the posture.
     let m = model(|p| p.exo.eta_kg_per_m = 1.3);
-    let weight = (m.dyads[0].upper.mass + m.dyads[0].lower.mass) * m.calf.gravity;
+    let weight = (m.dyads.bjk.upper.mass + m.dyads.bjk.lower.mass) * m.calf.gravity;
     for deg in [-5.0f64, 10.0, 60.0, 115.0] {
         let motion = Motion {
             t: 0.0,
@@ -83,7 +94,7 @@ fn static_exoskeleton_carries_its_own_weight() {
 fn torque_is_r_times_tangential_force_for_a_point_mass() {
     let m = model(|_| {});
     for s in run(&m) {
-        for c in &s.cases {
+        for c in &cases(&s) {
             let scale = 1.0 + c.no_exo.tau_a.abs();
             assert!((c.no_exo.tau_a - c.knee.r * c.no_exo.f_theta).abs() < 1e-12 * scale);
             if let Ok(e) = &c.exo {
@@ -98,7 +109,7 @@ fn torque_is_r_times_tangential_force_for_a_point_mass() {
 fn inertia_about_o_adds_j_o_theta_ddot_to_the_torque_only() {
     let (a, b) = (model(|_| {}), model(|p| p.leg.j_o_kg_m2 = 0.05));
     for (x, y) in run(&a).iter().zip(run(&b)) {
-        for (cx, cy) in x.cases.iter().zip(&y.cases) {
+        for (cx, cy) in cases(x).iter().zip(&cases(&y)) {
             assert_eq!(cx.no_exo.f_r, cy.no_exo.f_r);
             assert!((cy.no_exo.tau_a - cx.no_exo.tau_a - 0.05 * x.motion.alpha).abs() < 1e-12);
         }
@@ -113,7 +124,7 @@ fn bjk_equals_pj_when_r_is_constant() {
         p.knee.r_pj_mm = Some(r_mm);
     });
     for s in run(&m) {
-        let [b, p] = &s.cases;
+        let [b, p] = &cases(&s);
         assert_eq!(b.knee, p.knee);
         assert_eq!(b.no_exo, p.no_exo);
         match (&b.exo, &p.exo) {
@@ -128,8 +139,8 @@ fn bjk_equals_pj_when_r_is_constant() {
 fn loop_closure_holds_along_the_whole_trajectory() {
     let m = model(|_| {});
     for s in run(&m) {
-        for (i, c) in s.cases.iter().enumerate() {
-            let d = &m.dyads[i];
+        for (i, c) in cases(&s).iter().enumerate() {
+            let d = &dyads(&m)[i];
             assert!(
                 ((c.dyad.k - d.a).norm() - d.l1).abs() < 1e-12,
                 "|AK| at {}",
@@ -148,12 +159,12 @@ fn loop_closure_holds_along_the_whole_trajectory() {
 fn fitting_puts_k_at_ci_and_pj_keeps_it_there() {
     let m = model(|_| {});
     let s = run(&m);
-    assert!(s[0].cases[0].dyad.k.norm() < 1e-12 && s[0].cases[1].dyad.k.norm() < 1e-12);
+    assert!(s[0].cases.bjk.dyad.k.norm() < 1e-12 && s[0].cases.pj.dyad.k.norm() < 1e-12);
     // With PJ, K = Ci is a solution at every posture and continuity keeps it (the exoskeleton
     // turns rigidly with the leg), also through the straight posture at θ = 0.
     for x in &s {
         assert!(
-            x.cases[1].dyad.k.norm() < 1e-6,
+            x.cases.pj.dyad.k.norm() < 1e-6,
             "PJ K left Ci at sample {}",
             x.index
         );
@@ -161,7 +172,7 @@ fn fitting_puts_k_at_ci_and_pj_keeps_it_there() {
     // With BJK the dyad never straightens: r(θ) < L₂ near full extension.
     assert!(
         s.iter()
-            .all(|x| x.cases[0].dyad.bend.abs() > 3f64.to_radians())
+            .all(|x| x.cases.bjk.dyad.bend.abs() > 3f64.to_radians())
     );
 }
 
@@ -243,7 +254,7 @@ fn analytic_rates_match_central_differences() {
 fn newton_euler_residuals_vanish_and_a_reduced_solve_agrees() {
     let m = model(|p| p.exo.eta_kg_per_m = 0.8);
     for s in run(&m) {
-        for (i, c) in s.cases.iter().enumerate() {
+        for (case, c) in s.cases.iter() {
             let Ok(e) = &c.exo else { continue };
             assert!(
                 e.residual[0] < 1e-9 && e.residual[1] < 1e-9,
@@ -253,7 +264,7 @@ fn newton_euler_residuals_vanish_and_a_reduced_solve_agrees() {
             );
             // Independent solve: eliminate F_A and F_O by the force balances, leaving the two
             // moment balances (about A and about O) as a 2×2 system in F_K.
-            let d = &m.dyads[i];
+            let d = &m.dyads[case];
             let (p, mo) = (&c.dyad, &e.motion);
             let r1 = d.upper.mass * (mo.a_c1 - d.gravity);
             let r2 = d.lower.mass * (mo.a_c2 - d.gravity);
@@ -290,7 +301,7 @@ fn power_of_knee_loads_and_gravity_equals_the_rate_of_kinetic_energy() {
     let h = 1e-6;
     let energy = |c: &CaseSample, motion: &Motion, i: usize| {
         let e = c.exo.as_ref().expect("regular");
-        m.calf.kinetic_energy(motion, &c.knee) + m.dyads[i].kinetic_energy(&e.motion)
+        m.calf.kinetic_energy(motion, &c.knee) + dyads(&m)[i].kinetic_energy(&e.motion)
     };
     for t in [0.1, 0.35, 0.8, 1.2, 1.6, 1.9] {
         let (mm, mp, m0) = (m.profile.at(t - h), m.profile.at(t + h), m.profile.at(t));
@@ -303,8 +314,8 @@ fn power_of_knee_loads_and_gravity_equals_the_rate_of_kinetic_energy() {
             let g = m.calf.gravity;
             let gravity = -g
                 * (m.calf.mass * c.knee.v.y
-                    + m.dyads[i].upper.mass * e.motion.v_c1.y
-                    + m.dyads[i].lower.mass * e.motion.v_c2.y);
+                    + dyads(&m)[i].upper.mass * e.motion.v_c1.y
+                    + dyads(&m)[i].lower.mass * e.motion.v_c2.y);
             let knee = e.loads.f_r * c.knee.r_dot + e.loads.tau_a * m0.omega;
             let power = knee + gravity;
             assert!(
@@ -384,7 +395,7 @@ fn singular_samples_are_flagged_not_infinite() {
     let s = run(&m);
     let flagged: Vec<usize> = s
         .iter()
-        .filter(|x| x.cases[1].exo.is_err())
+        .filter(|x| x.cases.pj.exo.is_err())
         .map(|x| x.index)
         .collect();
     assert_eq!(
@@ -393,7 +404,7 @@ fn singular_samples_are_flagged_not_infinite() {
         "PJ is singular exactly at θ = 0 (t = 0.25 s)"
     );
     for x in &s {
-        for c in &x.cases {
+        for c in &cases(x) {
             if let Ok(e) = &c.exo {
                 assert!(e.loads.f_r.is_finite() && e.condition.is_finite());
             }
@@ -412,7 +423,7 @@ fn pj_loads_depend_on_r_only_through_the_pin_radius() {
         let a =
             -c.knee.r * x.motion.omega.powi(2) * e_r(th) + c.knee.r * x.motion.alpha * e_theta(th);
         assert!((c.knee.a - a).norm() < 1e-14);
-        assert_eq!(m.knees[1].radial(th).dr, 0.0);
+        assert_eq!(m.knees.pj.radial(th).dr, 0.0);
     }
 }
 
@@ -441,7 +452,7 @@ fn unreachable_geometry_is_an_error_naming_posture_and_lengths() {
                 "{posture}"
             );
             assert_eq!(*l1_m, 0.01);
-            let r60 = Model::new(Params::default()).expect("defaults").knees[0]
+            let r60 = Model::new(Params::default()).expect("defaults").knees.bjk
                 .radial(60f64.to_radians())
                 .r;
             assert!(
@@ -477,7 +488,7 @@ fn default_loads_match_the_independent_reference_implementation() {
         let theta: f64 = v[col("theta_deg")].parse().expect("θ");
         assert!((s[i].motion.theta.to_degrees() - theta).abs() < 1e-9);
         for (ci, case) in ["bjk", "pj"].iter().enumerate() {
-            let c = &s[i].cases[ci];
+            let c = &cases(&s[i])[ci];
             let exo = c.exo.as_ref().ok().map(|e| e.loads);
             let pairs = [
                 ("fr_noexo", Some(c.no_exo.f_r)),

@@ -10,7 +10,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use kneesim::recording::{RecordingKind, write_recordings};
+use kneesim::app::write_recordings;
+use kneesim::recording::RecordingKind;
 use kneesim::{Model, Params, RecordingFile, nearest_theta, nearest_time, round_sig};
 
 /// Significant digits kept in the snapshots.
@@ -175,9 +176,9 @@ fn eta_sweep_snapshot() {
     let quantities = [
         "f_r_before_zero",
         "f_r_after_zero",
-        "peak_abs_f_r",
-        "peak_abs_f_theta",
-        "peak_abs_tau_a",
+        "peak_abs_f_r_exo",
+        "peak_abs_f_theta_exo",
+        "peak_abs_tau_a_exo",
         "max_condition",
         "singular_samples",
     ];

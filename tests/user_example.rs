@@ -1,6 +1,7 @@
 //! The README's example of a user's snapshot test on a recording's logged values.
 
-use kneesim::recording::{RecordingKind, write_recordings};
+use kneesim::app::write_recordings;
+use kneesim::recording::RecordingKind;
 use kneesim::{Model, Params, nearest_theta, read_series, round_sig};
 
 #[test]

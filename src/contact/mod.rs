@@ -124,6 +124,8 @@ pub struct ContactSample {
     pub ds_roll: f64,
     /// ds_slide/dθ = (1 − λ) ds_roll [mm/rad].
     pub ds_slide: f64,
+    /// The model's normalisation length of s_roll, s_slide (Fig. 4b) [mm].
+    pub norm_length: f64,
 }
 
 impl ContactSample {
@@ -133,6 +135,16 @@ impl ContactSample {
 
     pub fn s_slide(&self) -> f64 {
         self.state.s_femur - self.state.s_tibia
+    }
+
+    /// s_roll over the femoral major semi-axis (Fig. 4b).
+    pub fn s_roll_normalised(&self) -> f64 {
+        self.s_roll() / self.norm_length
+    }
+
+    /// s_slide over the femoral major semi-axis (Fig. 4b).
+    pub fn s_slide_normalised(&self) -> f64 {
+        self.s_slide() / self.norm_length
     }
 
     /// v_roll = ω ds_A/dθ [mm/s] (Eq. 1 for a flat tibia).
@@ -160,6 +172,19 @@ impl ContactSample {
     pub fn rotation(&self) -> Matrix2<f64> {
         rotation(self.state.theta)
     }
+
+    /// A point of the femur frame in the tibia frame, x_tibia = R(θ) x_femur + translation.
+    pub fn to_tibia(&self, p: Vector2<f64>) -> Vector2<f64> {
+        self.rotation() * p + self.translation
+    }
+}
+
+/// The femoral outline at one angle, in the tibia frame (Fig. 4a).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// θ [rad].
+    pub theta: f64,
+    pub outline: Vec<Vector2<f64>>,
 }
 
 use crate::planar::perp;
@@ -350,6 +375,7 @@ impl ContactModel {
             lambda,
             ds_roll: g,
             ds_slide: (1.0 - lambda) * g,
+            norm_length: self.norm_length,
         }
     }
 
@@ -386,6 +412,34 @@ impl ContactModel {
         let dr = d.dot(&dx) / r;
         let ddr = (dx.dot(&dx) + d.dot(&ddx)) / r - dr * dr / r;
         Some(RadialProfile { r, dr, ddr })
+    }
+
+    /// The femoral outline at each angle, in the tibia frame [mm].
+    pub fn snapshots(&self, angles: &[f64]) -> Result<Vec<Snapshot>, ContactError> {
+        let outline = self.femur_outline();
+        Ok(self
+            .solve(angles)?
+            .iter()
+            .map(|s| {
+                let cs = self.sample(s);
+                Snapshot {
+                    theta: s.theta,
+                    outline: outline.iter().map(|p| cs.to_tibia(*p)).collect(),
+                }
+            })
+            .collect())
+    }
+
+    /// The paper's fits Eq. 7a, 7b at θ as (s_roll, s_slide) [mm] in this project's sign
+    /// (s_roll > 0 in flexion; the paper's Eq. 7a is negative); None without an Eq. 7 law.
+    pub fn eq7_displacements(&self, theta: f64) -> Option<(f64, f64)> {
+        match &self.law {
+            SlidingLaw::Eq7 { roll, slide } => Some((
+                -self.norm_length * roll.value(theta),
+                self.norm_length * slide.value(theta),
+            )),
+            _ => None,
+        }
     }
 
     /// Femoral outline to draw (femur frame) [mm].
@@ -443,17 +497,29 @@ pub fn roll_slide_ratio_at(samples: &[ContactSample], i: usize) -> Option<f64> {
     }
 }
 
-/// The paper's fits Eq. 7a, 7b at θ as (s_roll, s_slide) [mm], in this project's sign
-/// (s_roll > 0 in flexion; the paper's Eq. 7a is negative).
-pub fn eq7_displacements(p: &crate::params::Model3Params, theta: f64) -> (f64, f64) {
-    let (roll, slide) = (
-        Polynomial::new(p.eq7_roll.clone()),
-        Polynomial::new(p.eq7_slide.clone()),
-    );
-    (
-        -p.femur_major_mm * roll.value(theta),
-        p.femur_major_mm * slide.value(theta),
-    )
+/// The paper's three contact models (Sec. 3.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PaperModel {
+    /// Two sequential circles on a flat tibia.
+    Model1,
+    /// One ellipse rolling on a flat tibia.
+    Model2,
+    /// Ellipse on ellipse, rolling and sliding.
+    Model3,
+}
+
+impl PaperModel {
+    pub const ALL: [PaperModel; 3] = [Self::Model1, Self::Model2, Self::Model3];
+
+    /// 1, 2 or 3, as the paper numbers them.
+    pub fn number(self) -> usize {
+        self as usize + 1
+    }
+
+    /// Position in [`paper_models`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
 }
 
 /// The three models of the paper with MODEL.md §3's defaults and placements.

@@ -3,39 +3,71 @@
 //! - `eta_sweep/curves/{f_r,f_theta,tau_a}/{bjk,pj}/eta_<η>`: loads with the exoskeleton per η,
 //!   on `time` and `theta_mdeg`; `.../no_exo` is the case without it.
 //! - `eta_sweep/summary/{bjk,pj}/<quantity>`: one value per η on the `eta_g_per_m` timeline
-//!   (η in g/m), for the quantities of [`SUMMARY`].
-//! - `eta_sweep/chart/...`: the same summaries drawn against η as static 2D charts.
+//!   (η in g/m), for every quantity of [`QUANTITIES`](crate::run::QUANTITIES).
+//! - `eta_sweep/chart/...`: f_r either side of θ = 0 against η as static 2D charts.
 
 use super::blueprint::{self as bp, Node};
 use super::chart::{ChartSeries, log_chart};
+use super::entities::{FLIP, PARAMETERS, SchemaEntry, entry, subtree, timeline};
 use super::style;
-use super::{SchemaEntry, Timelines, entry, robust_range, style_series};
-use crate::flexion::CaseSummary;
-use crate::model::{KneeCase, Model};
+use super::{Out, Timelines, robust_range, style_series};
+use crate::dynamics::LOAD_COMPONENTS as LOADS;
+use crate::error::RunError;
+use crate::knee::{KneeCase, PerKnee};
+use crate::model::Model;
+use crate::run::{CaseSummary, Exporter, FlexionSample, FlexionSummary};
 use crate::summary::PAPER_ZERO_CROSSING;
-use crate::sweep::{self, RunResult};
+use crate::sweep::PointResult;
 
 /// Scalar series logged per η run (size estimate): 3 loads × 2 knees.
 pub const SERIES_PER_RUN: usize = LOADS.len() * 2;
 
-use crate::dynamics::LOAD_COMPONENTS as LOADS;
-
-type SummaryGet = fn(&CaseSummary) -> Option<f64>;
-
-/// Per-η summary quantities: name, unit, accessor.
-pub const SUMMARY: [(&str, &str, SummaryGet); 7] = [
-    ("f_r_before_zero", "N", |s| s.f_r_before_zero),
-    ("f_r_after_zero", "N", |s| s.f_r_after_zero),
-    ("peak_abs_f_r", "N", |s| Some(s.peak_abs_f_r_exo)),
-    ("peak_abs_f_theta", "N", |s| Some(s.peak_abs_f_theta_exo)),
-    ("peak_abs_tau_a", "N·m", |s| Some(s.peak_abs_tau_a_exo)),
-    ("max_condition", "1", |s| Some(s.max_condition)),
-    ("singular_samples", "1", |s| Some(s.singular_samples as f64)),
-];
+const CURVES: &str = "eta_sweep/curves";
+const SUMMARY: &str = "eta_sweep/summary";
+const CHART: &str = "eta_sweep/chart";
 
 /// Entity name of an η value.
 pub fn eta_key(eta: f64) -> String {
     format!("eta_{eta:.3}")
+}
+
+fn curve_root(load: &str, c: KneeCase) -> String {
+    format!("{CURVES}/{load}/{}", c.key())
+}
+
+fn chart_root(c: KneeCase) -> String {
+    format!("{CHART}/{}", c.key())
+}
+
+/// The charts of f_r either side of θ = 0 against η: name, accessor; BJK also shows the
+/// paper's values as markers.
+const ZERO_CROSSING: [(&str, fn(&CaseSummary) -> Option<f64>); 2] = [
+    ("f_r at 0⁻", |s| s.f_r_before_zero),
+    ("f_r at 0⁺", |s| s.f_r_after_zero),
+];
+
+/// The paper's values beside BJK: name, colour, (η, value) pairs.
+fn paper_markers() -> [(&'static str, style::Rgb, Vec<(f64, f64)>); 2] {
+    [
+        (
+            "paper 0⁻",
+            [255, 255, 255],
+            PAPER_ZERO_CROSSING.iter().map(|p| (p.0, p.1)).collect(),
+        ),
+        (
+            "paper 0⁺",
+            [200, 200, 200],
+            PAPER_ZERO_CROSSING.iter().map(|p| (p.0, p.2)).collect(),
+        ),
+    ]
+}
+
+fn chart_series_count(c: KneeCase) -> usize {
+    ZERO_CROSSING.len()
+        + match c {
+            KneeCase::Bjk => paper_markers().len(),
+            KneeCase::Pj => 0,
+        }
 }
 
 /// The file's entities.
@@ -45,41 +77,31 @@ pub fn schema(etas: &[f64]) -> Vec<SchemaEntry> {
         for c in KneeCase::ALL {
             for e in etas {
                 v.push(entry(
-                    format!("eta_sweep/curves/{load}/{}/{}", c.key(), eta_key(*e)),
+                    format!("{}/{}", curve_root(load, c), eta_key(*e)),
                     "Scalars",
                     unit,
                 ));
             }
-            v.push(entry(
-                format!("eta_sweep/curves/{load}/{}/no_exo", c.key()),
-                "Scalars",
-                unit,
-            ));
+            v.push(entry(format!("{}/no_exo", curve_root(load, c)), "Scalars", unit));
         }
     }
+    v.extend(super::summary_schema(SUMMARY));
     for c in KneeCase::ALL {
-        for (name, unit, _) in SUMMARY {
-            v.push(entry(
-                format!("eta_sweep/summary/{}/{name}", c.key()),
-                "Scalars",
-                unit,
-            ));
-        }
-        let chart = format!("eta_sweep/chart/{}", c.key());
-        v.push(entry(chart.clone(), "Transform3D (y-flip)", "1"));
-        for (part, arch) in [
-            ("axes", "LineStrips2D"),
-            ("ticks", "Points2D"),
-            ("series/0", "LineStrips2D"),
-        ] {
-            v.push(entry(
-                format!("{chart}/zero_crossing/{part}"),
-                arch,
-                "chart (scaled η, N)",
-            ));
+        let chart = chart_root(c);
+        v.push(entry(chart.clone(), FLIP, "1"));
+        let scale = "chart (scaled η, N)";
+        v.push(entry(format!("{chart}/zero_crossing/axes"), "LineStrips2D", scale));
+        v.push(entry(format!("{chart}/zero_crossing/ticks"), "Points2D", scale));
+        for i in 0..chart_series_count(c) {
+            let arch = if i < ZERO_CROSSING.len() {
+                "LineStrips2D"
+            } else {
+                "Points2D"
+            };
+            v.push(entry(format!("{chart}/zero_crossing/series/{i}"), arch, scale));
         }
     }
-    v.push(entry("parameters", "TextDocument", "TOML"));
+    v.push(entry(PARAMETERS, "TextDocument", "TOML"));
     v
 }
 
@@ -91,188 +113,211 @@ fn shade(c: style::Rgb, t: f64) -> style::Rgb {
 /// Values kept per curve for the plots' initial Y ranges.
 const RANGE_SAMPLES: usize = 4000;
 
-/// Writes the η-sweep recording. The runs go in batches of one per core: each batch's curves are
-/// logged and dropped before the next starts, so memory stays bounded at small dt.
-pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<()> {
-    let rec = out.rec;
-    super::log_parameters(
-        rec,
-        model,
-        "eta_sweep.rrd, the flexion for a range of η (Sec. 3.2, obs. 3)",
-    )?;
-    let etas = sweep::eta_values(&model.params);
-    let points = sweep::grid(&[sweep::SweepAxis {
-        key: "exo.eta_kg_per_m",
-        values: etas.clone(),
-    }]);
-    let models = sweep::models(&model.params, &points)?;
-    let n = etas.len().max(2) as f64 - 1.0;
-    let mut runs: Vec<RunResult> = Vec::with_capacity(etas.len());
-    // Per (load, case): a decimated copy of every curve, for the plots' Y ranges.
-    let mut range_values: Vec<Vec<f64>> = vec![Vec::new(); LOADS.len() * 2];
-    let batch = rayon::current_num_threads().max(1);
-    for (ms, ps) in models.chunks(batch).zip(points.chunks(batch)) {
-        for mut run in sweep::run_all(ms, ps, true, &|| {})? {
-            let k = run.point.index;
-            let curves = run.curves.take().expect("the η sweep keeps curves");
-            let tl =
-                Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
-            let step = (curves.t.len() / RANGE_SAMPLES).max(1);
-            for (j, (load, _, _)) in LOADS.iter().enumerate() {
-                for c in KneeCase::ALL {
-                    let path = format!("eta_sweep/curves/{load}/{}/{}", c.key(), eta_key(etas[k]));
-                    let name = format!("{} η = {:.2}", c.label(), etas[k]);
-                    let colour = shade(style::case_colour(c, true), k as f64 / n);
-                    style_series(rec, &path, &name, colour, 1.5)?;
-                    let values = &curves.loads[c as usize][j];
-                    out.series(&path, &tl, values)?;
-                    range_values[2 * j + c as usize].extend(values.iter().step_by(step).flatten());
-                }
+/// Writes `eta_sweep.rrd`: first the reference run without the exoskeleton (as an
+/// `Exporter<[FlexionSample]>`), then one sweep point per η (as an `Exporter<PointResult>`, in η
+/// order); finishing the points logs the summaries, the charts and the blueprint. Each
+/// point's curves are logged and dropped as it arrives, so memory stays bounded at small dt.
+pub struct EtaSweepWriter<'a> {
+    out: &'a Out,
+    model: &'a Model,
+    summaries: Vec<(f64, FlexionSummary)>,
+    /// Per knee and load: a decimated copy of every curve, for the plots' Y ranges.
+    range_values: PerKnee<[Vec<f64>; 3]>,
+}
+
+impl<'a> EtaSweepWriter<'a> {
+    pub fn new(out: &'a Out, model: &'a Model) -> anyhow::Result<Self> {
+        super::log_parameters(
+            &out.rec,
+            model,
+            "eta_sweep.rrd, the flexion for a range of η (Sec. 3.2, obs. 3)",
+        )?;
+        for (load, _, _) in LOADS {
+            for c in KneeCase::ALL {
+                style_series(
+                    &out.rec,
+                    &format!("{}/no_exo", curve_root(load, c)),
+                    &style::case_name(c, false),
+                    style::case_colour(c, false),
+                    2.5,
+                )?;
             }
-            runs.push(run);
         }
+        Ok(Self {
+            out,
+            model,
+            summaries: Vec::new(),
+            range_values: PerKnee::default(),
+        })
     }
-    // The case without the exoskeleton does not depend on η: one reference curve, streamed.
-    for (load, _, _) in LOADS {
-        for c in KneeCase::ALL {
-            let path = format!("eta_sweep/curves/{load}/{}/no_exo", c.key());
-            style_series(
-                rec,
-                &path,
-                &style::case_name(c, false),
-                style::case_colour(c, false),
-                2.5,
-            )?;
-        }
-    }
-    let mut reference = crate::flexion::FlexionRun::new(model, false)?;
-    while let Some(chunk) = reference.next_chunk(1 << 14) {
-        let chunk = chunk?;
+
+    fn reference(&self, chunk: &[FlexionSample]) -> anyhow::Result<()> {
         let tl = Timelines::from_samples(chunk.iter().map(|s| (s.motion.t, s.motion.theta)));
         for (load, _, get) in LOADS {
             for c in KneeCase::ALL {
-                let path = format!("eta_sweep/curves/{load}/{}/no_exo", c.key());
                 let values: Vec<Option<f64>> =
                     chunk.iter().map(|s| Some(get(&s.case(c).no_exo))).collect();
-                out.series(&path, &tl, &values)?;
+                self.out
+                    .series(&format!("{}/no_exo", curve_root(load, c)), &tl, &values)?;
             }
         }
+        Ok(())
     }
-    let runs = &runs[..];
-    let index: Vec<i64> = etas.iter().map(|e| (e * 1000.0).round() as i64).collect();
-    out.summaries("eta_sweep/summary", "eta_g_per_m", &index, runs, true)?;
-    for root in ["eta_sweep/chart/bjk", "eta_sweep/chart/pj"] {
-        bp::flip_y(rec, root)?;
-    }
-    let pts = |c: KneeCase, f: SummaryGet| -> Vec<(f64, f64)> {
-        runs.iter()
-            .filter_map(|r| f(&r.summary.cases[c as usize]).map(|v| (r.point.assignments[0].1, v)))
-            .collect()
-    };
-    let mut charts = Vec::new();
-    for c in KneeCase::ALL {
-        let col = style::case_colour(c, true);
-        let mut series = vec![
-            ChartSeries {
-                name: format!("{} f_r at 0⁻", c.label()),
-                colour: col,
-                points: pts(c, SUMMARY[0].2),
-                markers: false,
-            },
-            ChartSeries {
-                name: format!("{} f_r at 0⁺", c.label()),
-                colour: shade(col, 0.3),
-                points: pts(c, SUMMARY[1].2),
-                markers: false,
-            },
-        ];
-        if c == KneeCase::Bjk {
-            series.push(ChartSeries {
-                name: "paper 0⁻".into(),
-                colour: [255, 255, 255],
-                points: PAPER_ZERO_CROSSING.iter().map(|p| (p.0, p.1)).collect(),
-                markers: true,
-            });
-            series.push(ChartSeries {
-                name: "paper 0⁺".into(),
-                colour: [200, 200, 200],
-                points: PAPER_ZERO_CROSSING.iter().map(|p| (p.0, p.2)).collect(),
-                markers: true,
-            });
+
+    fn point(&mut self, r: &PointResult) -> anyhow::Result<()> {
+        let etas = &self.model.eta_sweep;
+        let k = r.point.index;
+        let eta = etas[k];
+        let n = etas.len().max(2) as f64 - 1.0;
+        let curves = r.curves.as_ref().expect("the η sweep keeps curves");
+        let tl =
+            Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
+        let step = (curves.t.len() / RANGE_SAMPLES).max(1);
+        for (j, (load, _, _)) in LOADS.iter().enumerate() {
+            for c in KneeCase::ALL {
+                let path = format!("{}/{}", curve_root(load, c), eta_key(eta));
+                let name = format!("{} η = {:.2}", c.label(), eta);
+                let colour = shade(style::case_colour(c, true), k as f64 / n);
+                style_series(&self.out.rec, &path, &name, colour, 1.5)?;
+                let values = &curves.loads[c][j];
+                self.out.series(&path, &tl, values)?;
+                self.range_values[c][j].extend(values.iter().step_by(step).flatten());
+            }
         }
-        let bounds = log_chart(
-            rec,
-            &format!("eta_sweep/chart/{}/zero_crossing", c.key()),
-            "η [kg/m]",
-            "f_r [N]",
-            &series,
-        )?;
-        charts.push(bounds);
+        self.summaries.push((eta, r.summary));
+        Ok(())
     }
-    let ranges: Vec<[f64; 2]> = range_values.iter_mut().map(robust_range).collect();
-    bp::send(rec, super::APP_ID, 0x03, &layout(&ranges, &charts), "time")
+
+    fn end(&mut self) -> anyhow::Result<()> {
+        let rec = &self.out.rec;
+        let index: Vec<i64> = self
+            .summaries
+            .iter()
+            .map(|(e, _)| (e * 1000.0).round() as i64)
+            .collect();
+        let runs: Vec<&FlexionSummary> = self.summaries.iter().map(|(_, s)| s).collect();
+        self.out
+            .summaries(SUMMARY, timeline::ETA_G_PER_M, &index, &runs, true)?;
+        let mut charts = PerKnee::<[f64; 4]>::default();
+        for c in KneeCase::ALL {
+            bp::flip_y(rec, &chart_root(c))?;
+            let col = style::case_colour(c, true);
+            let mut series: Vec<ChartSeries> = ZERO_CROSSING
+                .iter()
+                .enumerate()
+                .map(|(i, (name, get))| ChartSeries {
+                    name: format!("{} {name}", c.label()),
+                    colour: if i == 0 { col } else { shade(col, 0.3) },
+                    points: self
+                        .summaries
+                        .iter()
+                        .filter_map(|(eta, s)| get(&s.cases[c]).map(|v| (*eta, v)))
+                        .collect(),
+                    markers: false,
+                })
+                .collect();
+            if c == KneeCase::Bjk {
+                series.extend(paper_markers().into_iter().map(|(name, colour, points)| {
+                    ChartSeries {
+                        name: name.into(),
+                        colour,
+                        points,
+                        markers: true,
+                    }
+                }));
+            }
+            charts[c] = log_chart(
+                rec,
+                &format!("{}/zero_crossing", chart_root(c)),
+                "η [kg/m]",
+                "f_r [N]",
+                &series,
+            )?;
+        }
+        let ranges = self
+            .range_values
+            .map(|_, loads| loads.clone().map(|mut v| robust_range(&mut v)));
+        bp::send(
+            rec,
+            super::APP_ID,
+            0x03,
+            &layout(&ranges, &charts),
+            timeline::TIME,
+        )
+    }
 }
 
-fn layout(ranges: &[[f64; 2]], charts: &[[f64; 4]]) -> Node {
-    let curves = |load: &str, c: KneeCase, title: &str, range: [f64; 2]| {
-        bp::time_series(title, &[&format!("eta_sweep/curves/{load}/{}/**", c.key())])
-            .y_range_from(range)
-            .without_legend()
+impl Exporter<[FlexionSample]> for EtaSweepWriter<'_> {
+    fn export(&mut self, chunk: &[FlexionSample]) -> Result<(), RunError> {
+        self.reference(chunk)
+            .map_err(|e| self.out.error(format!("{e:#}")))
+    }
+}
+
+impl Exporter<PointResult> for EtaSweepWriter<'_> {
+    fn export(&mut self, r: &PointResult) -> Result<(), RunError> {
+        self.point(r).map_err(|e| self.out.error(format!("{e:#}")))
+    }
+
+    fn finish(&mut self) -> Result<(), RunError> {
+        self.end().map_err(|e| self.out.error(format!("{e:#}")))
+    }
+}
+
+/// Titles of the per-η load plots (the order of [`LOADS`]).
+const LOAD_TITLES: [&str; 3] = ["f_r [N]", "f_θ [N]", "τ_a [N·m]"];
+
+fn layout(ranges: &PerKnee<[[f64; 2]; 3]>, charts: &PerKnee<[f64; 4]>) -> Node {
+    let curves = |j: usize, c: KneeCase, extra: &str| {
+        bp::time_series(
+            &format!("{} {} per η{extra}", c.label(), LOAD_TITLES[j]),
+            &[&subtree(&curve_root(LOADS[j].0, c))],
+        )
+        .y_range_from(ranges[c][j])
+        .without_legend()
     };
     let summary = |title: &str, name: &str| {
-        bp::time_series(
-            title,
-            &[
-                &format!("eta_sweep/summary/bjk/{name}"),
-                &format!("eta_sweep/summary/pj/{name}"),
-            ],
-        )
+        let paths = KneeCase::ALL.map(|c| super::summary_path(SUMMARY, c, name));
+        bp::time_series(title, &paths.each_ref().map(String::as_str))
+    };
+    let chart = |c: KneeCase, title: &str| {
+        bp::spatial2d(title, CHART)
+            .contents(&[&subtree(&format!("$origin/{}", c.key()))])
+            .bounds(charts[c])
     };
     bp::vertical(vec![
         bp::tabs(vec![
             bp::grid(vec![
-                curves(
-                    "f_r",
-                    KneeCase::Bjk,
-                    "BJK f_r [N] per η (darker: larger η)",
-                    ranges[0],
-                ),
-                curves("f_r", KneeCase::Pj, "PJ f_r [N] per η", ranges[1]),
-                curves("f_theta", KneeCase::Bjk, "BJK f_θ [N] per η", ranges[2]),
-                curves("tau_a", KneeCase::Bjk, "BJK τ_a [N·m] per η", ranges[4]),
+                curves(0, KneeCase::Bjk, " (darker: larger η)"),
+                curves(0, KneeCase::Pj, ""),
+                curves(1, KneeCase::Bjk, ""),
+                curves(2, KneeCase::Bjk, ""),
             ])
             .named("load curves per η"),
-            bp::horizontal(vec![
-                curves("f_theta", KneeCase::Pj, "PJ f_θ [N] per η", ranges[3]),
-                curves("tau_a", KneeCase::Pj, "PJ τ_a [N·m] per η", ranges[5]),
-            ])
-            .named("PJ f_θ, τ_a"),
+            bp::horizontal(vec![curves(1, KneeCase::Pj, ""), curves(2, KneeCase::Pj, "")])
+                .named("PJ f_θ, τ_a"),
             bp::horizontal(vec![
                 summary(
                     "f_r at 0⁻ [N] vs η (timeline eta_g_per_m)",
                     "f_r_before_zero",
                 ),
                 summary("f_r at 0⁺ [N] vs η", "f_r_after_zero"),
-                summary("peak |f_r| [N] vs η", "peak_abs_f_r"),
-                summary("peak |τ_a| [N·m] vs η", "peak_abs_tau_a"),
+                summary("peak |f_r| [N] vs η", "peak_abs_f_r_exo"),
+                summary("peak |τ_a| [N·m] vs η", "peak_abs_tau_a_exo"),
                 summary("largest condition number vs η", "max_condition"),
             ])
             .named("summaries vs η (select the eta_g_per_m timeline)"),
         ])
         .active(0),
         bp::horizontal(vec![
-            bp::spatial2d(
+            chart(
+                KneeCase::Bjk,
                 "BJK: f_r either side of θ = 0 vs η, with the paper's values",
-                "eta_sweep/chart",
-            )
-            .contents(&["$origin/bjk/**"])
-            .bounds(charts[0]),
-            bp::spatial2d(
+            ),
+            chart(
+                KneeCase::Pj,
                 "PJ: f_r either side of θ = 0 vs η (depends on dt: ~1/sin θ)",
-                "eta_sweep/chart",
-            )
-            .contents(&["$origin/pj/**"])
-            .bounds(charts[1]),
+            ),
         ]),
     ])
     .shares(&[0.6, 0.4])

@@ -5,34 +5,71 @@ use nalgebra::Vector2;
 use rerun::RecordingStream;
 
 use super::blueprint::{self as bp, Node};
+use super::entities::{
+    CondylePart, FLIP, LegPart, PARAMETERS, SchemaEntry, condyle_path, condyle_schema, entry,
+    leg_path, leg_root, subtree,
+};
 use super::style::{self, Rgb};
-use super::{SchemaEntry, Timelines, colour, entry, robust_range, send_rows, strip, style_series};
-use crate::contact::ContactModel;
-use crate::flexion::{FlexionRun, FlexionSample, FlexionSummary};
-use crate::model::{KneeCase, Model};
+use super::{Out, Timelines, colour, robust_range, send_rows, strip, style_series};
+use crate::contact::{ContactModel, ContactSample, Snapshot};
+use crate::error::RunError;
+use crate::knee::KneeCase;
+use crate::model::Model;
+use crate::run::{Exporter, FlexionSample};
 
-/// Samples computed and sent per chunk (bounds memory for long runs).
-pub const CHUNK: usize = 1 << 14;
+/// Root of the leg scenes.
+pub const SCENE: &str = "scene";
+/// Root of the Model 3 condyle scene.
+pub const CONDYLE: &str = "scene/condyle";
+/// The condyle parts flexion.rrd shows.
+const CONDYLE_PARTS: [CondylePart; 5] = [
+    CondylePart::Tibia,
+    CondylePart::Femur,
+    CondylePart::Contact,
+    CondylePart::InitialContact,
+    CondylePart::Snapshots,
+];
 
 /// How a series reads its value from a sample (None: missing there).
 type Getter = Box<dyn Fn(&FlexionSample) -> Option<f64>>;
 
-/// A scalar series: entity path, display name, colour, width, unit and how to read it.
-struct Series {
-    path: String,
+/// The plot a series is shown in: the blueprint builds every time-series view from the series
+/// tagged with its plot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Plot {
+    Theta,
+    Omega,
+    Alpha,
+    /// r, ṙ, r̈ (Fig. 5).
+    Radial(usize),
+    /// f_r, f_θ, τ_a (Fig. 7a–c), by the index of [`LOADS`].
+    Load(usize),
+    Bend,
+    Condition,
+    NewtonEulerResidual,
+    PowerResidual,
+    ContactSpeeds,
+}
+
+/// A scalar series: entity path, display name, colour, width, unit, plot and how to read it.
+pub struct Series {
+    pub path: String,
     name: String,
     colour: Rgb,
     width: f32,
-    unit: &'static str,
+    pub unit: &'static str,
+    pub plot: Plot,
     get: Getter,
 }
 
+/// Appearance of a series: display name, colour, line width.
+struct Look(String, Rgb, f32);
+
 fn series(
     path: String,
-    name: String,
-    colour: Rgb,
-    width: f32,
+    Look(name, colour, width): Look,
     unit: &'static str,
+    plot: Plot,
     get: impl Fn(&FlexionSample) -> Option<f64> + 'static,
 ) -> Series {
     Series {
@@ -41,6 +78,7 @@ fn series(
         colour,
         width,
         unit,
+        plot,
         get: Box::new(get),
     }
 }
@@ -53,33 +91,25 @@ pub fn series_per_sample() -> usize {
 }
 
 /// Every scalar series of the file, in logging order.
-fn all_series() -> Vec<Series> {
-    let mut v = vec![
-        series(
-            "trajectory/theta".into(),
-            "θ".into(),
-            style::TRAJECTORY,
-            2.0,
-            "deg",
-            |s| Some(s.motion.theta.to_degrees()),
-        ),
-        series(
-            "trajectory/omega".into(),
-            "θ̇".into(),
-            style::TRAJECTORY,
-            2.0,
-            "deg/s",
-            |s| Some(s.motion.omega.to_degrees()),
-        ),
-        series(
-            "trajectory/alpha".into(),
-            "θ̈".into(),
-            style::TRAJECTORY,
-            2.0,
-            "deg/s²",
-            |s| Some(s.motion.alpha.to_degrees()),
-        ),
+pub fn all_series() -> Vec<Series> {
+    type MotionGet = fn(&crate::trajectory::Motion) -> f64;
+    let trajectory: [(&str, &str, &str, Plot, MotionGet); 3] = [
+        ("theta", "θ", "deg", Plot::Theta, |m| m.theta),
+        ("omega", "θ̇", "deg/s", Plot::Omega, |m| m.omega),
+        ("alpha", "θ̈", "deg/s²", Plot::Alpha, |m| m.alpha),
     ];
+    let mut v: Vec<Series> = trajectory
+        .into_iter()
+        .map(|(name, symbol, unit, plot, get)| {
+            series(
+                format!("trajectory/{name}"),
+                Look(symbol.into(), style::TRAJECTORY, 2.0),
+                unit,
+                plot,
+                move |s| Some(get(&s.motion).to_degrees()),
+            )
+        })
+        .collect();
     // r, ṙ, r̈ of each knee, logged in mm (Fig. 5).
     type KneeGet = fn(&crate::knee::KneeState) -> f64;
     let knee: [(&str, &str, &str, KneeGet); 3] = [
@@ -89,18 +119,17 @@ fn all_series() -> Vec<Series> {
     ];
     for c in KneeCase::ALL {
         let (k, col) = (c.key(), style::case_colour(c, true));
-        for (name, symbol, unit, get) in knee {
+        for (j, (name, symbol, unit, get)) in knee.into_iter().enumerate() {
             v.push(series(
                 format!("knee/{k}/{name}"),
-                format!("{} {symbol}", c.label()),
-                col,
-                2.0,
+                Look(format!("{} {symbol}", c.label()), col, 2.0),
                 unit,
+                Plot::Radial(j),
                 move |s| Some(get(&s.case(c).knee) * 1e3),
             ));
         }
     }
-    for (name, unit, get) in LOADS {
+    for (j, (name, unit, get)) in LOADS.into_iter().enumerate() {
         for c in KneeCase::ALL {
             for exo in [true, false] {
                 let path = format!(
@@ -108,48 +137,43 @@ fn all_series() -> Vec<Series> {
                     c.key(),
                     if exo { "exo" } else { "no_exo" }
                 );
-                v.push(series(
-                    path,
+                let look = Look(
                     style::case_name(c, exo),
                     style::case_colour(c, exo),
                     style::case_width(exo),
-                    unit,
-                    move |s| {
-                        let cs = s.case(c);
-                        if exo {
-                            cs.exo.as_ref().ok().map(|e| get(&e.loads))
-                        } else {
-                            Some(get(&cs.no_exo))
-                        }
-                    },
-                ));
+                );
+                v.push(series(path, look, unit, Plot::Load(j), move |s| {
+                    let cs = s.case(c);
+                    if exo {
+                        cs.exo.as_ref().ok().map(|e| get(&e.loads))
+                    } else {
+                        Some(get(&cs.no_exo))
+                    }
+                }));
             }
         }
     }
     for c in KneeCase::ALL {
-        let (k, col) = (c.key(), style::case_colour(c, true));
+        let (k, l, col) = (c.key(), c.label(), style::case_colour(c, true));
         v.push(series(
             format!("exo/{k}/bend_deg"),
-            format!("{} bend", c.label()),
-            col,
-            2.0,
+            Look(format!("{l} bend"), col, 2.0),
             "deg",
+            Plot::Bend,
             move |s| Some(s.case(c).dyad.bend.to_degrees()),
         ));
         v.push(series(
             format!("exo/{k}/condition"),
-            format!("{} condition", c.label()),
-            col,
-            2.0,
+            Look(format!("{l} condition"), col, 2.0),
             "1",
+            Plot::Condition,
             move |s| s.case(c).exo.as_ref().ok().map(|e| e.condition),
         ));
         v.push(series(
             format!("diagnostics/{k}/newton_euler_residual"),
-            format!("{} Newton–Euler residual", c.label()),
-            col,
-            1.5,
+            Look(format!("{l} Newton–Euler residual"), col, 1.5),
             "N",
+            Plot::NewtonEulerResidual,
             move |s| {
                 s.case(c)
                     .exo
@@ -160,69 +184,45 @@ fn all_series() -> Vec<Series> {
         ));
         v.push(series(
             format!("diagnostics/{k}/power_residual"),
-            format!("{} power residual", c.label()),
-            col,
-            1.5,
+            Look(format!("{l} power residual"), col, 1.5),
             "W",
+            Plot::PowerResidual,
             move |s| s.case(c).exo.as_ref().ok().map(|e| e.power_residual),
         ));
     }
     v.push(series(
         "contact/v_roll".into(),
-        "v_roll".into(),
-        style::ROLL,
-        2.0,
+        Look("v_roll".into(), style::ROLL, 2.0),
         "mm/s",
+        Plot::ContactSpeeds,
         |s| s.condyle.map(|c| c.v_roll(s.motion.omega)),
     ));
     v.push(series(
         "contact/v_slide".into(),
-        "v_slide".into(),
-        style::SLIDE,
-        2.0,
+        Look("v_slide".into(), style::SLIDE, 2.0),
         "mm/s",
+        Plot::ContactSpeeds,
         |s| s.condyle.map(|c| c.v_slide(s.motion.omega)),
     ));
     v
 }
 
-/// Scene entities: (path, archetype, unit).
-fn scene_schema() -> Vec<SchemaEntry> {
-    let mut v = Vec::new();
-    for c in KneeCase::ALL {
-        let k = c.key();
-        v.push(entry(format!("scene/{k}/thigh"), "LineStrips2D", "m"));
-        v.push(entry(format!("scene/{k}/calf"), "LineStrips2D", "m"));
-        v.push(entry(format!("scene/{k}/mass"), "Points2D", "m"));
-        v.push(entry(format!("scene/{k}/path"), "LineStrips2D", "m"));
-        v.push(entry(format!("scene/{k}/exo/upper"), "LineStrips2D", "m"));
-        v.push(entry(format!("scene/{k}/exo/lower"), "LineStrips2D", "m"));
-        v.push(entry(format!("scene/{k}/exo/knee"), "Points2D", "m"));
-    }
-    v.push(entry("scene/condyle/tibia", "LineStrips2D", "mm"));
-    v.push(entry(
-        "scene/condyle/femur",
-        "LineStrips2D + Transform3D",
-        "mm",
-    ));
-    v.push(entry("scene/condyle/contact", "Points2D", "mm"));
-    v.push(entry("scene/condyle/initial_contact", "Points2D", "mm"));
-    v.push(entry("scene/condyle/snapshots", "LineStrips2D", "mm"));
-    v.push(entry("parameters", "TextDocument", "TOML"));
-    v
-}
-
-/// The file's entities.
+/// The file's entities: the series, the leg scenes, the condyle scene, the parameters.
 pub fn schema() -> Vec<SchemaEntry> {
     let mut v: Vec<SchemaEntry> = all_series()
         .into_iter()
-        .map(|s| SchemaEntry {
-            path: s.path,
-            archetype: "Scalars",
-            unit: s.unit,
-        })
+        .map(|s| entry(s.path, "Scalars", s.unit))
         .collect();
-    v.extend(scene_schema());
+    for c in KneeCase::ALL {
+        v.push(entry(leg_root(SCENE, c), FLIP, "1"));
+        v.extend(
+            LegPart::ALL
+                .iter()
+                .map(|p| entry(leg_path(SCENE, c, *p), p.archetype(), "m")),
+        );
+    }
+    v.extend(condyle_schema(CONDYLE, &CONDYLE_PARTS));
+    v.push(entry(PARAMETERS, "TextDocument", "TOML"));
     v
 }
 
@@ -231,37 +231,25 @@ pub(super) fn log_condyle_static(
     rec: &RecordingStream,
     root: &str,
     model: &ContactModel,
-    snapshot_angles: &[f64],
+    snapshots: &[Snapshot],
     femur_colour: Rgb,
 ) -> anyhow::Result<()> {
+    bp::flip_y(rec, root)?;
     rec.log_static(
-        format!("{root}/tibia"),
+        condyle_path(root, CondylePart::Tibia),
         &rerun::LineStrips2D::new([strip(&model.tibia_outline())])
             .with_colors([colour(style::TIBIA)])
             .with_radii([0.3]),
     )?;
-    let outline = model.femur_outline();
     rec.log_static(
-        format!("{root}/femur"),
-        &rerun::LineStrips2D::new([strip(&outline)])
+        condyle_path(root, CondylePart::Femur),
+        &rerun::LineStrips2D::new([strip(&model.femur_outline())])
             .with_colors([colour(femur_colour)])
             .with_radii([0.4]),
     )?;
-    let states = model.solve(snapshot_angles)?;
-    let mut strips = Vec::new();
-    let mut labels = Vec::new();
-    for s in &states {
-        let cs = model.sample(s);
-        let world: Vec<Vector2<f64>> = outline
-            .iter()
-            .map(|p| cs.rotation() * p + cs.translation)
-            .collect();
-        strips.push(strip(&world));
-        labels.push(format!("{:.0}°", s.theta.to_degrees()));
-    }
     rec.log_static(
-        format!("{root}/snapshots"),
-        &rerun::LineStrips2D::new(strips)
+        condyle_path(root, CondylePart::Snapshots),
+        &rerun::LineStrips2D::new(snapshots.iter().map(|s| strip(&s.outline)))
             .with_colors([rerun::Color::from_unmultiplied_rgba(
                 femur_colour[0],
                 femur_colour[1],
@@ -269,8 +257,26 @@ pub(super) fn log_condyle_static(
                 90,
             )])
             .with_radii([0.15])
-            .with_labels(labels)
+            .with_labels(
+                snapshots
+                    .iter()
+                    .map(|s| format!("{:.0}°", s.theta.to_degrees())),
+            )
             .with_show_labels(false),
+    )?;
+    rec.log_static(
+        condyle_path(root, CondylePart::Contact),
+        &rerun::Points2D::update_fields()
+            .with_colors([colour(style::CONTACT)])
+            .with_radii([1.2])
+            .with_labels(["C"]),
+    )?;
+    rec.log_static(
+        condyle_path(root, CondylePart::InitialContact),
+        &rerun::Points2D::update_fields()
+            .with_colors([colour(style::INITIAL_CONTACT)])
+            .with_radii([0.9])
+            .with_labels(["Ci"]),
     )?;
     Ok(())
 }
@@ -280,7 +286,7 @@ pub(super) fn log_condyle_rows(
     rec: &RecordingStream,
     root: &str,
     tl: &Timelines,
-    samples: &[crate::contact::ContactSample],
+    samples: &[ContactSample],
 ) -> anyhow::Result<()> {
     let translations = samples
         .iter()
@@ -293,7 +299,7 @@ pub(super) fn log_condyle_rows(
     });
     send_rows(
         rec,
-        &format!("{root}/femur"),
+        &condyle_path(root, CondylePart::Femur),
         tl,
         rerun::Transform3D::update_fields()
             .with_many_translation(translations)
@@ -302,298 +308,251 @@ pub(super) fn log_condyle_rows(
     )?;
     send_rows(
         rec,
-        &format!("{root}/contact"),
+        &condyle_path(root, CondylePart::Contact),
         tl,
         rerun::Points2D::update_fields()
-            .with_positions(
-                samples
-                    .iter()
-                    .map(|c| [c.contact.x as f32, c.contact.y as f32]),
-            )
+            .with_positions(samples.iter().map(|c| super::vec2(c.contact)))
             .columns_of_unit_batches()?,
     )?;
     send_rows(
         rec,
-        &format!("{root}/initial_contact"),
+        &condyle_path(root, CondylePart::InitialContact),
         tl,
         rerun::Points2D::update_fields()
-            .with_positions(
-                samples
-                    .iter()
-                    .map(|c| [c.initial_contact.x as f32, c.initial_contact.y as f32]),
-            )
+            .with_positions(samples.iter().map(|c| super::vec2(c.initial_contact)))
             .columns_of_unit_batches()?,
     )?;
     Ok(())
 }
 
-/// Static styling of the condyle's moving points.
-pub(super) fn style_condyle_points(rec: &RecordingStream, root: &str) -> anyhow::Result<()> {
-    rec.log_static(
-        format!("{root}/contact"),
-        &rerun::Points2D::update_fields()
-            .with_colors([colour(style::CONTACT)])
-            .with_radii([1.2])
-            .with_labels(["C"]),
-    )?;
-    rec.log_static(
-        format!("{root}/initial_contact"),
-        &rerun::Points2D::update_fields()
-            .with_colors([colour(style::INITIAL_CONTACT)])
-            .with_radii([0.9])
-            .with_labels(["Ci"]),
-    )?;
+/// The static part of one knee's leg scene: the thigh, and the styling of the moving parts.
+fn log_leg_static(rec: &RecordingStream, model: &Model, case: KneeCase) -> anyhow::Result<()> {
+    bp::flip_y(rec, &leg_root(SCENE, case))?;
+    let exo = colour(style::case_colour(case, true));
+    let leg = colour(style::LEG);
+    for part in LegPart::ALL {
+        let path = leg_path(SCENE, case, part);
+        match part {
+            LegPart::Thigh => rec.log_static(
+                path,
+                &rerun::LineStrips2D::new([[super::vec2(model.dyads[case].a), glam::Vec2::ZERO]])
+                    .with_colors([leg])
+                    .with_radii([0.012])
+                    .with_labels(["thigh"]),
+            )?,
+            LegPart::Calf => rec.log_static(
+                path,
+                &rerun::LineStrips2D::update_fields()
+                    .with_colors([leg])
+                    .with_radii([0.010]),
+            )?,
+            LegPart::Mass => rec.log_static(
+                path,
+                &rerun::Points2D::update_fields()
+                    .with_colors([leg])
+                    .with_radii([0.018])
+                    .with_labels(["O"]),
+            )?,
+            // Logged at the end, from the samples shown.
+            LegPart::Path => {}
+            LegPart::ExoUpper | LegPart::ExoLower => rec.log_static(
+                path,
+                &rerun::LineStrips2D::update_fields()
+                    .with_colors([exo])
+                    .with_radii([0.006]),
+            )?,
+            LegPart::ExoKnee => rec.log_static(
+                path,
+                &rerun::Points2D::update_fields()
+                    .with_colors([exo])
+                    .with_radii([0.010])
+                    .with_labels(["K"]),
+            )?,
+        }
+    }
     Ok(())
 }
 
-fn scene_static(rec: &RecordingStream, model: &Model) -> anyhow::Result<()> {
-    for root in ["scene/bjk", "scene/pj", "scene/condyle"] {
-        bp::flip_y(rec, root)?;
-    }
-    for (i, c) in KneeCase::ALL.iter().enumerate() {
-        let k = c.key();
-        let dyad = &model.dyads[i];
-        let col = colour(style::case_colour(*c, true));
-        rec.log_static(
-            format!("scene/{k}/thigh"),
-            &rerun::LineStrips2D::new([[[dyad.a.x as f32, 0.0], [0.0, 0.0]]])
-                .with_colors([colour(style::LEG)])
-                .with_radii([0.012])
-                .with_labels(["thigh"]),
-        )?;
-        rec.log_static(
-            format!("scene/{k}/calf"),
-            &rerun::LineStrips2D::update_fields()
-                .with_colors([colour(style::LEG)])
-                .with_radii([0.010]),
-        )?;
-        rec.log_static(
-            format!("scene/{k}/mass"),
-            &rerun::Points2D::update_fields()
-                .with_colors([colour(style::LEG)])
-                .with_radii([0.018])
-                .with_labels(["O"]),
-        )?;
-        rec.log_static(
-            format!("scene/{k}/exo/upper"),
-            &rerun::LineStrips2D::update_fields()
-                .with_colors([col])
-                .with_radii([0.006]),
-        )?;
-        rec.log_static(
-            format!("scene/{k}/exo/lower"),
-            &rerun::LineStrips2D::update_fields()
-                .with_colors([col])
-                .with_radii([0.006]),
-        )?;
-        rec.log_static(
-            format!("scene/{k}/exo/knee"),
-            &rerun::Points2D::update_fields()
-                .with_colors([col])
-                .with_radii([0.010])
-                .with_labels(["K"]),
-        )?;
-    }
-    let snaps: Vec<f64> = crate::contact::snapshot_angles(&model.params.contact)
-        .into_iter()
-        .filter(|t| {
-            *t >= model.profile.theta_start - 1e-12 && *t <= model.profile.theta_end + 1e-12
-        })
-        .collect();
-    log_condyle_static(
-        rec,
-        "scene/condyle",
-        &model.condyle,
-        &snaps,
-        style::model_colour(2),
-    )?;
-    style_condyle_points(rec, "scene/condyle")
-}
-
-fn scene_rows(
+/// One knee's moving scene parts for the samples shown.
+fn log_leg_rows(
     rec: &RecordingStream,
     model: &Model,
+    case: KneeCase,
+    tl: &Timelines,
     samples: &[&FlexionSample],
 ) -> anyhow::Result<()> {
-    let tl = Timelines::from_samples(samples.iter().map(|s| (s.motion.t, s.motion.theta)));
     let p = super::vec2;
-    for (i, c) in KneeCase::ALL.iter().enumerate() {
-        let k = c.key();
-        let dyad = &model.dyads[i];
-        let a = dyad.a;
-        send_rows(
-            rec,
-            &format!("scene/{k}/calf"),
-            &tl,
-            rerun::LineStrips2D::new(
-                samples
-                    .iter()
-                    .map(|s| [glam::Vec2::ZERO, p(s.cases[i].knee.o)]),
-            )
-            .columns_of_unit_batches()?,
-        )?;
-        send_rows(
-            rec,
-            &format!("scene/{k}/mass"),
-            &tl,
-            rerun::Points2D::update_fields()
-                .with_positions(samples.iter().map(|s| p(s.cases[i].knee.o)))
-                .columns_of_unit_batches()?,
-        )?;
-        send_rows(
-            rec,
-            &format!("scene/{k}/exo/upper"),
-            &tl,
-            rerun::LineStrips2D::new(samples.iter().map(|s| [p(a), p(s.cases[i].dyad.k)]))
-                .columns_of_unit_batches()?,
-        )?;
-        send_rows(
-            rec,
-            &format!("scene/{k}/exo/lower"),
-            &tl,
-            rerun::LineStrips2D::new(samples.iter().map(|s| {
-                let d = &s.cases[i].dyad;
-                [p(d.k), p(dyad.lower_link_end(d))]
-            }))
-            .columns_of_unit_batches()?,
-        )?;
-        send_rows(
-            rec,
-            &format!("scene/{k}/exo/knee"),
-            &tl,
-            rerun::Points2D::update_fields()
-                .with_positions(samples.iter().map(|s| p(s.cases[i].dyad.k)))
-                .columns_of_unit_batches()?,
-        )?;
-    }
-    let condyle: Vec<_> = samples.iter().filter_map(|s| s.condyle).collect();
-    if condyle.len() == samples.len() {
-        log_condyle_rows(rec, "scene/condyle", &tl, &condyle)?;
+    let a = model.dyads[case].a;
+    for part in LegPart::ALL {
+        let path = leg_path(SCENE, case, part);
+        let cs = samples.iter().map(|s| s.case(case));
+        let columns = match part {
+            LegPart::Thigh | LegPart::Path => continue,
+            LegPart::Calf => rerun::LineStrips2D::new(cs.map(|c| [glam::Vec2::ZERO, p(c.knee.o)]))
+                .columns_of_unit_batches()?.collect::<Vec<_>>(),
+            LegPart::Mass => rerun::Points2D::update_fields()
+                .with_positions(cs.map(|c| p(c.knee.o)))
+                .columns_of_unit_batches()?.collect::<Vec<_>>(),
+            LegPart::ExoUpper => rerun::LineStrips2D::new(cs.map(|c| [p(a), p(c.dyad.k)]))
+                .columns_of_unit_batches()?.collect::<Vec<_>>(),
+            LegPart::ExoLower => {
+                rerun::LineStrips2D::new(cs.map(|c| [p(c.dyad.k), p(c.dyad.lower_end)]))
+                    .columns_of_unit_batches()?.collect::<Vec<_>>()
+            }
+            LegPart::ExoKnee => rerun::Points2D::update_fields()
+                .with_positions(cs.map(|c| p(c.dyad.k)))
+                .columns_of_unit_batches()?.collect::<Vec<_>>(),
+        };
+        send_rows(rec, &path, tl, columns)?;
     }
     Ok(())
 }
 
-/// Writes the flexion recording; returns the run's summary.
-pub fn write(out: &super::Out, model: &Model) -> anyhow::Result<FlexionSummary> {
-    let rec = out.rec;
-    super::log_parameters(
-        rec,
-        model,
-        "flexion.rrd, trapezoidal flexion (Secs. 2, 4-6)",
-    )?;
-    let series = all_series();
-    for s in &series {
-        style_series(rec, &s.path, &s.name, s.colour, s.width)?;
-    }
-    scene_static(rec, model)?;
-    let stride = crate::flexion::scene_stride(model);
-    let last = model.grid.len() - 1;
-    let mut summary = FlexionSummary::default();
-    let mut shown: Vec<FlexionSample> = Vec::new();
-    let mut run = FlexionRun::new(model, true)?;
-    while let Some(chunk) = run.next_chunk(CHUNK) {
-        let chunk = chunk?;
-        summary.update(&chunk);
-        let tl = Timelines::from_samples(chunk.iter().map(|s| (s.motion.t, s.motion.theta)));
-        for s in &series {
-            let values: Vec<Option<f64>> = chunk.iter().map(|x| (s.get)(x)).collect();
-            out.series(&s.path, &tl, &values)?;
-        }
-        let scene: Vec<&FlexionSample> = chunk
-            .iter()
-            .filter(|s| s.index % stride == 0 || s.index == last)
-            .collect();
-        scene_rows(rec, model, &scene)?;
-        shown.extend(scene.into_iter().copied());
-    }
-    for (i, c) in KneeCase::ALL.iter().enumerate() {
-        let path: Vec<Vector2<f64>> = shown.iter().map(|s| s.cases[i].knee.o).collect();
-        rec.log_static(
-            format!("scene/{}/path", c.key()),
-            &rerun::LineStrips2D::new([strip(&path)])
-                .with_colors([colour(style::case_colour(*c, false))])
-                .with_radii([0.003]),
-        )?;
-    }
-    let layout = layout(model, &series, &shown);
-    bp::send(rec, super::APP_ID, 0x01, &layout, "time")?;
-    Ok(summary)
+/// Writes `flexion.rrd` from the run's chunks: series at every sample, scenes at the scene
+/// rate, and at the end the path of O and the blueprint.
+pub struct FlexionWriter<'a> {
+    out: &'a Out,
+    model: &'a Model,
+    series: Vec<Series>,
+    stride: usize,
+    /// The samples shown in the scenes (for the path of O and the plots' initial ranges).
+    shown: Vec<FlexionSample>,
 }
 
-/// The initial Y range of a plot of the given series.
-fn range_of(series: &[Series], prefix: &str, shown: &[FlexionSample]) -> [f64; 2] {
-    let mut v: Vec<f64> = series
-        .iter()
-        .filter(|s| s.path.starts_with(prefix))
-        .flat_map(|s| shown.iter().filter_map(|x| (s.get)(x)))
-        .collect();
-    robust_range(&mut v)
+impl<'a> FlexionWriter<'a> {
+    /// Logs the parameters, the series' styles and the static scene parts.
+    pub fn new(out: &'a Out, model: &'a Model, snapshots: &[Snapshot]) -> anyhow::Result<Self> {
+        let rec = &out.rec;
+        super::log_parameters(rec, model, "flexion.rrd, trapezoidal flexion (Secs. 2, 4-6)")?;
+        let series = all_series();
+        for s in &series {
+            style_series(rec, &s.path, &s.name, s.colour, s.width)?;
+        }
+        for c in KneeCase::ALL {
+            log_leg_static(rec, model, c)?;
+        }
+        log_condyle_static(rec, CONDYLE, &model.condyle, snapshots, style::model_colour(crate::contact::PaperModel::Model3))?;
+        Ok(Self {
+            out,
+            model,
+            series,
+            stride: crate::run::scene_stride(model),
+            shown: Vec::new(),
+        })
+    }
+
+    fn chunk(&mut self, chunk: &[FlexionSample]) -> anyhow::Result<()> {
+        let tl = Timelines::from_samples(chunk.iter().map(|s| (s.motion.t, s.motion.theta)));
+        for s in &self.series {
+            let values: Vec<Option<f64>> = chunk.iter().map(|x| (s.get)(x)).collect();
+            self.out.series(&s.path, &tl, &values)?;
+        }
+        let last = self.model.grid.len() - 1;
+        let scene: Vec<&FlexionSample> = chunk
+            .iter()
+            .filter(|s| s.index % self.stride == 0 || s.index == last)
+            .collect();
+        let tl = Timelines::from_samples(scene.iter().map(|s| (s.motion.t, s.motion.theta)));
+        for c in KneeCase::ALL {
+            log_leg_rows(&self.out.rec, self.model, c, &tl, &scene)?;
+        }
+        let condyle: Vec<ContactSample> = scene.iter().filter_map(|s| s.condyle).collect();
+        if condyle.len() == scene.len() {
+            log_condyle_rows(&self.out.rec, CONDYLE, &tl, &condyle)?;
+        }
+        self.shown.extend(scene.into_iter().copied());
+        Ok(())
+    }
+
+    fn end(&mut self) -> anyhow::Result<()> {
+        let rec = &self.out.rec;
+        for c in KneeCase::ALL {
+            let path: Vec<Vector2<f64>> = self.shown.iter().map(|s| s.case(c).knee.o).collect();
+            rec.log_static(
+                leg_path(SCENE, c, LegPart::Path),
+                &rerun::LineStrips2D::new([strip(&path)])
+                    .with_colors([colour(style::case_colour(c, false))])
+                    .with_radii([0.003]),
+            )?;
+        }
+        let layout = layout(self.model, &self.series, &self.shown);
+        bp::send(rec, super::APP_ID, 0x01, &layout, super::timeline::TIME)
+    }
+}
+
+impl Exporter<[FlexionSample]> for FlexionWriter<'_> {
+    fn export(&mut self, chunk: &[FlexionSample]) -> Result<(), RunError> {
+        self.chunk(chunk).map_err(|e| self.out.error(format!("{e:#}")))
+    }
+
+    fn finish(&mut self) -> Result<(), RunError> {
+        self.end().map_err(|e| self.out.error(format!("{e:#}")))
+    }
+}
+
+/// A time-series view of the series of one plot, listed by path; `robust` also sets the
+/// initial Y range from the values shown (singular spikes near θ = 0 run off the top).
+fn plot_view(series: &[Series], title: &str, plot: Plot, robust: Option<&[FlexionSample]>) -> Node {
+    let of_plot: Vec<&Series> = series.iter().filter(|s| s.plot == plot).collect();
+    let paths: Vec<&str> = of_plot.iter().map(|s| s.path.as_str()).collect();
+    let view = bp::time_series(title, &paths);
+    match robust {
+        Some(shown) => {
+            let mut v: Vec<f64> = of_plot
+                .iter()
+                .flat_map(|s| shown.iter().filter_map(|x| (s.get)(x)))
+                .collect();
+            view.y_range_from(robust_range(&mut v))
+        }
+        None => view,
+    }
 }
 
 /// The blueprint: the leg scenes for BJK and PJ and the condyle side by side over tabs of
 /// plots laid out like the paper's figures.
 fn layout(model: &Model, series: &[Series], shown: &[FlexionSample]) -> Node {
-    let reach = model.dyads[0].l1 + model.dyads[0].l2 + 0.05;
+    let reach = model.dyads.bjk.l1 + model.dyads.bjk.l2 + 0.05;
     let leg_bounds = [-0.45, 0.35, -reach.min(0.75), 0.25];
-    let x0 = model.params.contact.initial_contact_x_mm;
+    let x0 = model.contact.initial_contact_x_mm;
     let condyle_bounds = [x0 - 75.0, x0 + 55.0, -45.0, 75.0];
-    let plot = |name: &str, prefix: &str| {
-        bp::time_series(name, &[&format!("{prefix}/**")])
-            .y_range_from(range_of(series, prefix, shown))
+    let leg = |c: KneeCase| {
+        bp::spatial2d(&format!("{}: leg and exoskeleton (Fig. 6)", c.label()), SCENE)
+            .contents(&[&subtree(&leg_root("$origin", c))])
+            .bounds_y_up(leg_bounds)
     };
+    let plot = |title: &str, p: Plot| plot_view(series, title, p, None);
+    let loads = ["Fig. 7a: f_r [N]", "Fig. 7b: f_θ [N]", "Fig. 7c: τ_a [N·m]"];
+    let radial = ["Fig. 5: r [mm]", "Fig. 5: ṙ [mm/s]", "Fig. 5: r̈ [mm/s²]"];
     bp::vertical(vec![
         bp::horizontal(vec![
-            bp::spatial2d("BJK: leg and exoskeleton (Fig. 6)", "scene")
-                .contents(&["$origin/bjk/**"])
-                .bounds_y_up(leg_bounds),
-            bp::spatial2d("PJ: leg and exoskeleton (Fig. 6)", "scene")
-                .contents(&["$origin/pj/**"])
-                .bounds_y_up(leg_bounds),
-            bp::spatial2d("Model 3 condyle at θ(t) (Fig. 4a)", "scene")
-                .contents(&["$origin/condyle/**"])
+            leg(KneeCase::Bjk),
+            leg(KneeCase::Pj),
+            bp::spatial2d("Model 3 condyle at θ(t) (Fig. 4a)", SCENE)
+                .contents(&[&subtree(&CONDYLE.replacen(SCENE, "$origin", 1))])
                 .bounds_y_up(condyle_bounds),
         ]),
         bp::tabs(vec![
-            bp::horizontal(vec![
-                plot("Fig. 7a: f_r [N]", "forces/f_r"),
-                plot("Fig. 7b: f_θ [N]", "forces/f_theta"),
-                plot("Fig. 7c: τ_a [N·m]", "forces/tau_a"),
-            ])
+            bp::horizontal(
+                (0..LOADS.len())
+                    .map(|j| plot_view(series, loads[j], Plot::Load(j), Some(shown)))
+                    .collect(),
+            )
             .named("Fig. 7 knee loads"),
+            bp::horizontal((0..3).map(|j| plot(radial[j], Plot::Radial(j))).collect())
+                .named("Fig. 5 r(θ)"),
             bp::horizontal(vec![
-                bp::time_series("Fig. 5: r [mm]", &["knee/bjk/r", "knee/pj/r"]),
-                bp::time_series("Fig. 5: ṙ [mm/s]", &["knee/bjk/r_dot", "knee/pj/r_dot"]),
-                bp::time_series("Fig. 5: r̈ [mm/s²]", &["knee/bjk/r_ddot", "knee/pj/r_ddot"]),
-            ])
-            .named("Fig. 5 r(θ)"),
-            bp::horizontal(vec![
-                bp::time_series("θ [deg]", &["trajectory/theta"]),
-                bp::time_series("θ̇ [deg/s]", &["trajectory/omega"]),
-                bp::time_series("θ̈ [deg/s²]", &["trajectory/alpha"]),
-                bp::time_series("Model 3 v_roll, v_slide [mm/s]", &["contact/**"]),
+                plot("θ [deg]", Plot::Theta),
+                plot("θ̇ [deg/s]", Plot::Omega),
+                plot("θ̈ [deg/s²]", Plot::Alpha),
+                plot("Model 3 v_roll, v_slide [mm/s]", Plot::ContactSpeeds),
             ])
             .named("trajectory and contact"),
             bp::horizontal(vec![
-                bp::time_series("dyad bend [deg]", &["exo/bjk/bend_deg", "exo/pj/bend_deg"]),
-                bp::time_series(
-                    "condition number",
-                    &["exo/bjk/condition", "exo/pj/condition"],
-                ),
-                bp::time_series(
-                    "Newton–Euler residual [N]",
-                    &[
-                        "diagnostics/bjk/newton_euler_residual",
-                        "diagnostics/pj/newton_euler_residual",
-                    ],
-                ),
-                bp::time_series(
-                    "power residual [W]",
-                    &[
-                        "diagnostics/bjk/power_residual",
-                        "diagnostics/pj/power_residual",
-                    ],
-                ),
-                bp::text("parameters", "parameters"),
+                plot("dyad bend [deg]", Plot::Bend),
+                plot("condition number", Plot::Condition),
+                plot("Newton–Euler residual [N]", Plot::NewtonEulerResidual),
+                plot("power residual [W]", Plot::PowerResidual),
+                bp::text("parameters", PARAMETERS),
             ])
             .named("dyad and self-checks"),
         ])

@@ -1,26 +1,30 @@
-//! Maps results to Rerun entities and writes the `.rrd` files. This module owns every entity
-//! path (see [`schema`]); the physics modules know nothing of Rerun.
+//! The writers of the `.rrd` recordings: map results to Rerun entities, compute no physics.
+//! Entity paths and timelines come from [`entities`]; each file's blueprint is declared next to
+//! what it shows.
 //!
-//! Files are written to a hidden temporary file beside the target and renamed when complete, so
-//! an error, Ctrl-C or a kill never leaves a truncated recording under its final name.
+//! Files are written to a hidden temporary file beside the target and renamed when complete
+//! ([`crate::output::Partial`]), so an error, Ctrl-C or a kill never leaves a truncated
+//! recording under its final name.
 
 pub mod blueprint;
 mod chart;
-mod contact;
-mod eta_sweep;
-mod flexion;
+pub mod contact;
+pub mod entities;
+pub mod eta_sweep;
+pub mod flexion;
 pub mod style;
 pub mod sweep;
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
 
-use crate::error::InputError;
+pub use entities::{SchemaEntry, timeline};
+
+use crate::error::{InputError, RunError};
 use crate::model::Model;
-use crate::sweep::eta_values;
+use crate::output::Partial;
 
 /// The program version embedded in every recording.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -74,8 +78,11 @@ impl Timelines {
     fn columns(&self, keep: &[bool]) -> [TimeColumn; 2] {
         let build = |idx: &[usize]| {
             [
-                TimeColumn::new_duration_secs("time", idx.iter().map(|&i| self.time[i])),
-                TimeColumn::new_sequence("theta_mdeg", idx.iter().map(|&i| self.theta_mdeg[i])),
+                TimeColumn::new_duration_secs(timeline::TIME, idx.iter().map(|&i| self.time[i])),
+                TimeColumn::new_sequence(
+                    timeline::THETA_MDEG,
+                    idx.iter().map(|&i| self.theta_mdeg[i]),
+                ),
             ]
         };
         if keep.iter().all(|k| *k) {
@@ -107,23 +114,45 @@ pub struct CapturedRow {
     pub value: f64,
 }
 
-/// Where a writer logs: the recording stream, and optionally a capture of every scalar sent.
-pub struct Out<'a> {
-    pub rec: &'a RecordingStream,
+/// A recording being written: the stream on a partial file, and optionally a capture of
+/// every scalar sent.
+pub struct Out {
+    pub rec: RecordingStream,
+    name: String,
+    partial: Partial,
     capture: Option<RefCell<Vec<CapturedRow>>>,
 }
 
-impl<'a> Out<'a> {
-    pub fn new(rec: &'a RecordingStream, capture: bool) -> Self {
-        Self {
+impl Out {
+    /// Starts `dir/name` with the given recording id (shards of one sweep share theirs).
+    pub fn create(dir: &Path, name: &str, recording_id: u64, capture: bool) -> Result<Self, RunError> {
+        let partial = Partial::new(dir, name)?;
+        let rec = RecordingStreamBuilder::new(APP_ID)
+            .recording_id(format!("kneesim-{recording_id:016x}"))
+            .save(partial.path())
+            .map_err(|e| output_error(name, e))?;
+        Ok(Self {
             rec,
+            name: name.to_owned(),
+            partial,
             capture: capture.then(|| RefCell::new(Vec::new())),
-        }
+        })
     }
 
-    /// The captured scalars (empty without capture).
-    pub fn into_captured(self) -> Vec<CapturedRow> {
-        self.capture.map(RefCell::into_inner).unwrap_or_default()
+    /// Flushes the stream and renames the file into place; returns its path and the captured
+    /// scalars (empty without capture).
+    pub fn finish(self) -> Result<(PathBuf, Vec<CapturedRow>), RunError> {
+        self.rec
+            .flush_blocking()
+            .map_err(|e| output_error(&self.name, e))?;
+        drop(self.rec);
+        let path = self.partial.persist()?;
+        Ok((path, self.capture.map(RefCell::into_inner).unwrap_or_default()))
+    }
+
+    /// The error for a failure while writing this file.
+    pub fn error(&self, e: impl std::fmt::Display) -> RunError {
+        output_error(&self.name, e)
     }
 
     fn capture(&self, row: impl FnOnce() -> CapturedRow) {
@@ -172,12 +201,12 @@ impl<'a> Out<'a> {
         Ok(values.len() - kept.len())
     }
 
-    /// Sends a scalar series on one sequence timeline only (e.g. `eta_g_per_m`, `run`), one
-    /// row per index value; missing and non-finite values are left out.
+    /// Sends a scalar series on one sequence timeline only (`eta_g_per_m`, `run`), one row per
+    /// index value; missing and non-finite values are left out.
     pub fn series_on(
         &self,
         path: &str,
-        timeline: &str,
+        timeline: &'static str,
         index: &[i64],
         values: &[Option<f64>],
     ) -> anyhow::Result<()> {
@@ -192,53 +221,70 @@ impl<'a> Out<'a> {
                 entity: path.to_owned(),
                 time: None,
                 theta_mdeg: None,
-                eta_g_per_m: (timeline == "eta_g_per_m").then_some(index[i]),
+                eta_g_per_m: (timeline == entities::timeline::ETA_G_PER_M).then_some(index[i]),
                 value: values[i].unwrap_or_default(),
             });
         }
         self.rec.send_columns(
             path,
-            [TimeColumn::new_sequence(
-                rerun::TimelineName::try_new(timeline)
-                    .map_err(|e| anyhow::anyhow!("timeline {timeline}: {e}"))?,
-                idx.iter().map(|&i| index[i]),
-            )],
+            [TimeColumn::new_sequence(timeline, idx.iter().map(|&i| index[i]))],
             rerun::Scalars::new(idx.iter().map(|&i| values[i].unwrap_or_default()))
                 .columns_of_unit_batches()?,
         )?;
         Ok(())
     }
 
-    /// The per-run summaries of [`eta_sweep::SUMMARY`] for both knees under `root`, one row per
-    /// run on `timeline`; `style` also logs each series' name and colour.
+    /// The per-run summary [`QUANTITIES`](crate::run::QUANTITIES) of both knees under `root`,
+    /// one row per run on `timeline`; `style` also logs each series' name and colour.
     pub fn summaries(
         &self,
         root: &str,
-        timeline: &str,
+        timeline: &'static str,
         index: &[i64],
-        runs: &[crate::sweep::RunResult],
+        runs: &[&crate::run::FlexionSummary],
         style: bool,
     ) -> anyhow::Result<()> {
         for c in crate::KneeCase::ALL {
-            for (name, _, get) in eta_sweep::SUMMARY {
-                let path = format!("{root}/{}/{name}", c.key());
+            for q in &crate::run::QUANTITIES {
+                let path = summary_path(root, c, q.name);
                 if style {
                     style_series(
-                        self.rec,
+                        &self.rec,
                         &path,
-                        &format!("{} {name}", c.label()),
+                        &format!("{} {}", c.label(), q.name),
                         style::case_colour(c, true),
                         2.0,
                     )?;
                 }
-                let values: Vec<Option<f64>> = runs
-                    .iter()
-                    .map(|r| get(&r.summary.cases[c as usize]))
-                    .collect();
+                let values: Vec<Option<f64>> = runs.iter().map(|r| (q.get)(&r.cases[c])).collect();
                 self.series_on(&path, timeline, index, &values)?;
             }
         }
         Ok(())
+    }
+}
+
+/// `root/{bjk,pj}/<quantity>` of the per-run summaries.
+pub fn summary_path(root: &str, case: crate::KneeCase, quantity: &str) -> String {
+    format!("{root}/{}/{quantity}", case.key())
+}
+
+/// The schema entries of [`Out::summaries`].
+pub fn summary_schema(root: &str) -> Vec<SchemaEntry> {
+    crate::KneeCase::ALL
+        .iter()
+        .flat_map(|c| {
+            crate::run::QUANTITIES
+                .iter()
+                .map(move |q| entities::entry(summary_path(root, *c, q.name), "Scalars", q.unit))
+        })
+        .collect()
+}
+
+fn output_error(name: &str, e: impl std::fmt::Display) -> RunError {
+    RunError::Output {
+        path: name.to_owned(),
+        reason: e.to_string(),
     }
 }
 
@@ -297,9 +343,9 @@ pub fn style_series(
 fn log_parameters(rec: &RecordingStream, model: &Model, what: &str) -> anyhow::Result<()> {
     let text = format!(
         "# kneesim {VERSION}: {what}\n# Reproduce with `kneesim record --params FILE` after saving this text as FILE.\n{}",
-        toml::to_string(&model.params)?
+        model.params().to_toml_string()
     );
-    rec.log_static("parameters", &rerun::TextDocument::new(text))?;
+    rec.log_static(entities::PARAMETERS, &rerun::TextDocument::new(text))?;
     Ok(())
 }
 
@@ -310,38 +356,14 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
+/// Recording id of one of `kneesim record`'s files: the parameters and the file name.
+pub fn recording_id(model: &Model, kind: RecordingKind) -> u64 {
+    fnv1a(model.params().to_toml_string().as_bytes()) ^ fnv1a(kind.file_name().as_bytes())
+}
+
 /// Recording id of a sweep: the same for every shard, so merged shards form one recording.
-pub fn sweep_recording_id(base: &crate::Params, vary: &[String]) -> anyhow::Result<u64> {
-    Ok(fnv1a(toml::to_string(base)?.as_bytes()) ^ fnv1a(vary.join(" ").as_bytes()))
-}
-
-/// Temporary files being written, removed if the process is interrupted.
-static PARTIAL: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
-
-/// Installs a Ctrl-C / SIGTERM handler that removes partial files before exiting with 130.
-pub fn install_interrupt_cleanup() {
-    let _ = ctrlc::set_handler(|| {
-        if let Ok(files) = PARTIAL.lock() {
-            for f in files.iter() {
-                let _ = std::fs::remove_file(f);
-            }
-        }
-        std::process::exit(130);
-    });
-}
-
-/// Checks that `dir` exists or can be created and that files can be created in it.
-pub fn check_output_dir(dir: &Path) -> Result<(), InputError> {
-    let err = |e: std::io::Error| InputError::OutputDir {
-        path: dir.display().to_string(),
-        reason: e.to_string(),
-    };
-    std::fs::create_dir_all(dir).map_err(err)?;
-    tempfile::Builder::new()
-        .prefix(".kneesim-write-test")
-        .tempfile_in(dir)
-        .map_err(err)?;
-    Ok(())
+pub fn sweep_recording_id(base: &crate::Params, vary: &[String]) -> u64 {
+    fnv1a(base.to_toml_string().as_bytes()) ^ fnv1a(vary.join(" ").as_bytes())
 }
 
 /// Opens a recording on a temporary file in `dir`, lets `write` fill it, then renames it to
@@ -350,63 +372,32 @@ pub fn write_atomically<T>(
     dir: &Path,
     name: &str,
     recording_id: u64,
-    write: impl FnOnce(&RecordingStream) -> anyhow::Result<T>,
-) -> anyhow::Result<(PathBuf, T)> {
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".partial")
-        .tempfile_in(dir)?
-        .into_temp_path();
-    PARTIAL.lock().expect("lock").push(tmp.to_path_buf());
-    let result = (|| {
-        let rec = RecordingStreamBuilder::new(APP_ID)
-            .recording_id(format!("kneesim-{recording_id:016x}"))
-            .save(tmp.to_path_buf())?;
-        let out = write(&rec)?;
-        rec.flush_blocking()?;
-        drop(rec);
-        Ok::<T, anyhow::Error>(out)
-    })();
-    PARTIAL
-        .lock()
-        .expect("lock")
-        .retain(|p| p.as_path() != AsRef::<Path>::as_ref(&tmp));
-    let out = result?;
-    let target = dir.join(name);
-    set_shareable(&tmp)?;
-    tmp.persist(&target)?;
-    Ok((target, out))
-}
-
-/// Temporary files are private (0600); finished recordings are for sharing (0644).
-pub fn set_shareable(path: &Path) -> std::io::Result<()> {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt as _;
-        std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o644))?;
-    }
-    #[cfg(not(unix))]
-    let _ = path;
-    Ok(())
+    write: impl FnOnce(&Out) -> anyhow::Result<T>,
+) -> Result<(PathBuf, T), RunError> {
+    let out = Out::create(dir, name, recording_id, false)?;
+    let value = write(&out).map_err(|e| out.error(format!("{e:#}")))?;
+    Ok((out.finish()?.0, value))
 }
 
 /// Bytes per logged scalar assumed by the size estimate (Rerun 0.36 writes about 20–24 for a
 /// scalar series with two timelines).
 const BYTES_PER_SCALAR: f64 = 24.0;
 
+/// Bytes of contact.rrd per angle of its grid (30 series and the three scenes).
+const CONTACT_BYTES_PER_ANGLE: f64 = 6.0e3;
+
 /// The size estimate of the chosen recordings as (fixed bytes, bytes per trajectory sample).
-fn size_model(p: &crate::Params, kinds: &[RecordingKind]) -> (f64, f64) {
+fn size_model(model: &Model, kinds: &[RecordingKind]) -> (f64, f64) {
     let mut fixed = 0.0;
     let mut per = 0.0;
     for k in kinds {
         match k {
-            // About 6 kB per angle of the contact grid (30 series and the three scenes).
             RecordingKind::Contact => {
-                fixed += 6.0e3 * crate::contact::theta_grid(&p.contact).len() as f64
+                fixed += CONTACT_BYTES_PER_ANGLE * model.contact.thetas.len() as f64
             }
             RecordingKind::Flexion => per += flexion::series_per_sample() as f64 * BYTES_PER_SCALAR,
             RecordingKind::EtaSweep => {
-                per += eta_values(p).len() as f64
+                per += model.eta_sweep.len() as f64
                     * eta_sweep::SERIES_PER_RUN as f64
                     * BYTES_PER_SCALAR;
             }
@@ -415,107 +406,55 @@ fn size_model(p: &crate::Params, kinds: &[RecordingKind]) -> (f64, f64) {
     (fixed, per)
 }
 
-/// Approximate size of the chosen recordings [bytes] (needs validated parameters).
-pub fn estimated_bytes(p: &crate::Params, kinds: &[RecordingKind]) -> f64 {
-    let t = &p.trajectory;
-    let n =
-        crate::trajectory::TimeGrid::new(t.t_acc_s + t.t_cruise_s + t.t_dec_s, t.dt_s).len() as f64;
-    let (fixed, per) = size_model(p, kinds);
-    fixed + per * n
-}
-
 /// Refuses runs whose recordings would exceed `recording.max_output_mib`, before any work,
 /// and says which dt would fit.
-pub fn check_size(p: &crate::Params, kinds: &[RecordingKind]) -> Result<(), InputError> {
-    let (fixed, per) = size_model(p, kinds);
-    check_bytes(p, fixed, per)
+pub fn check_size(model: &Model, kinds: &[RecordingKind]) -> Result<(), InputError> {
+    let (fixed, per) = size_model(model, kinds);
+    check_bytes(model, fixed, per)
 }
 
 /// The same for a sweep of `runs` runs (with or without each run's load curves): the curves
 /// are held in memory until written, so the limit bounds memory too.
-pub fn check_sweep_size(p: &crate::Params, runs: usize, curves: bool) -> Result<(), InputError> {
-    let per_run_summary = 2.0 * (eta_sweep::SUMMARY.len() as f64 + 2.0) * BYTES_PER_SCALAR;
+pub fn check_sweep_size(model: &Model, runs: usize, curves: bool) -> Result<(), InputError> {
+    let per_run_summary =
+        2.0 * (crate::run::QUANTITIES.len() as f64 + 2.0) * BYTES_PER_SCALAR;
     let per_sample = if curves {
         runs as f64 * eta_sweep::SERIES_PER_RUN as f64 * BYTES_PER_SCALAR
     } else {
         0.0
     };
-    check_bytes(p, runs as f64 * per_run_summary, per_sample)
+    check_bytes(model, runs as f64 * per_run_summary, per_sample)
 }
 
-fn check_bytes(p: &crate::Params, fixed: f64, per: f64) -> Result<(), InputError> {
+fn check_bytes(model: &Model, fixed: f64, per: f64) -> Result<(), InputError> {
     const MIB: f64 = 1024.0 * 1024.0;
-    let t = &p.trajectory;
-    let duration = t.t_acc_s + t.t_cruise_s + t.t_dec_s;
-    let n = crate::trajectory::TimeGrid::new(duration, t.dt_s).len() as f64;
+    let samples = model.grid.len();
+    let n = samples as f64;
     let need = fixed + per * n;
-    let limit = p.recording.max_output_mib * MIB;
+    let limit = model.recording.max_output_mib * MIB;
     if need <= limit {
         return Ok(());
     }
     // The most samples that fit, both ends included, and the dt that gives at most that many.
+    let duration = model.grid.duration;
     let max_samples = ((limit - fixed) / per).floor();
     let min_dt = (max_samples >= 2.0).then(|| duration / (max_samples - 1.0) * (1.0 + 1e-9));
     Err(InputError::TooLarge {
-        dt: t.dt_s,
-        samples: crate::trajectory::TimeGrid::new(duration, t.dt_s).len() as u64,
+        dt: model.grid.requested_dt,
+        samples: samples as u64,
         need_mib: need / MIB,
-        limit_mib: p.recording.max_output_mib,
+        limit_mib: model.recording.max_output_mib,
         min_dt,
         fixed_mib: fixed / MIB,
     })
 }
 
-/// Writes the chosen recordings into `dir`; returns the files written and, with `capture`,
-/// every scalar each file received.
-pub fn write_recordings(
-    model: &Model,
-    dir: &Path,
-    kinds: &[RecordingKind],
-    capture: bool,
-) -> anyhow::Result<Vec<(PathBuf, Vec<CapturedRow>)>> {
-    let params_hash = fnv1a(toml::to_string(&model.params)?.as_bytes());
-    let mut files = Vec::new();
-    for &kind in kinds {
-        let id = params_hash ^ fnv1a(kind.file_name().as_bytes());
-        let written = write_atomically(dir, kind.file_name(), id, |rec| {
-            let out = Out::new(rec, capture);
-            match kind {
-                RecordingKind::Contact => contact::write(&out, model)?,
-                RecordingKind::Flexion => {
-                    flexion::write(&out, model)?;
-                }
-                RecordingKind::EtaSweep => eta_sweep::write(&out, model)?,
-            }
-            Ok(out.into_captured())
-        })?;
-        files.push(written);
-    }
-    Ok(files)
-}
-
-/// One entity of the public contract: path, archetype, unit.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct SchemaEntry {
-    pub path: String,
-    pub archetype: &'static str,
-    pub unit: &'static str,
-}
-
-/// Every entity path this module writes, per recording (the public contract of RECORDINGS.md).
+/// Every entity path each recording holds (the public contract of docs/RECORDINGS.md).
 pub fn schema(kind: RecordingKind, model: &Model) -> Vec<SchemaEntry> {
     match kind {
         RecordingKind::Contact => contact::schema(),
         RecordingKind::Flexion => flexion::schema(),
-        RecordingKind::EtaSweep => eta_sweep::schema(&eta_values(&model.params)),
-    }
-}
-
-fn entry(path: impl Into<String>, archetype: &'static str, unit: &'static str) -> SchemaEntry {
-    SchemaEntry {
-        path: path.into(),
-        archetype,
-        unit,
+        RecordingKind::EtaSweep => eta_sweep::schema(&model.eta_sweep),
     }
 }
 

@@ -1,6 +1,7 @@
 //! Names and colours used in every view, so a case looks the same everywhere.
 
-use crate::model::KneeCase;
+use crate::contact::PaperModel;
+use crate::knee::KneeCase;
 
 /// RGB colour.
 pub type Rgb = [u8; 3];
@@ -31,8 +32,12 @@ pub fn case_width(exo: bool) -> f32 {
 }
 
 /// Colour of contact model 1 (green), 2 (purple) or 3 (Table 1's blue for the femoral ellipse).
-pub fn model_colour(i: usize) -> Rgb {
-    [[44, 160, 44], [148, 103, 189], [31, 119, 180]][i]
+pub fn model_colour(m: PaperModel) -> Rgb {
+    match m {
+        PaperModel::Model1 => [44, 160, 44],
+        PaperModel::Model2 => [148, 103, 189],
+        PaperModel::Model3 => [31, 119, 180],
+    }
 }
 
 /// Colour of the tibia in the contact scenes (Table 1's red ellipse).
@@ -48,3 +53,5 @@ pub const ROLL: Rgb = [31, 119, 180];
 pub const SLIDE: Rgb = [255, 127, 14];
 /// Colours of the trajectory series θ, θ̇, θ̈.
 pub const TRAJECTORY: Rgb = [180, 180, 180];
+/// Colour of the r(θ) derived from Model 3 (the BJK's).
+pub const R_DERIVED: Rgb = [31, 119, 180];

@@ -6,41 +6,62 @@
 //! - `sweep/runs/run_<index>/{f_r,f_theta,tau_a}/{bjk,pj}` on `time` and `theta_mdeg`.
 
 use super::blueprint as bp;
+use super::entities::{PARAMETERS, timeline};
 use super::style;
 use super::{Out, Timelines, style_series};
-use crate::model::KneeCase;
-use crate::sweep::RunResult;
-
 use crate::dynamics::LOAD_COMPONENTS as LOADS;
+use crate::error::RunError;
+use crate::knee::KneeCase;
+use crate::run::{Exporter, FlexionSummary};
+use crate::sweep::PointResult;
 
-/// Writes the runs of one shard (or of the whole sweep).
-pub fn write(
-    out: &Out,
-    runs: &[RunResult],
-    keys: &[&str],
-    header: &str,
+const SUMMARY: &str = "sweep/summary";
+const VALUES: &str = "sweep/values";
+
+/// `sweep/values/<key with / for .>`.
+fn value_path(key: &str) -> String {
+    format!("{VALUES}/{}", key.replace('.', "/"))
+}
+
+/// Writes the runs of one shard (or of the whole sweep): curves as they arrive, summaries and
+/// the blueprint (first shard only) at the end.
+pub struct SweepWriter<'a> {
+    out: &'a Out,
+    keys: Vec<&'static str>,
     first_shard: bool,
-) -> anyhow::Result<()> {
-    let rec = out.rec;
-    if first_shard {
-        rec.log_static("parameters", &rerun::TextDocument::new(header.to_owned()))?;
+    runs: Vec<(i64, Vec<f64>, FlexionSummary)>,
+}
+
+impl<'a> SweepWriter<'a> {
+    /// `header` (the sweep's description and base parameters) goes into `parameters` of the
+    /// first shard.
+    pub fn new(
+        out: &'a Out,
+        keys: &[&'static str],
+        header: &str,
+        first_shard: bool,
+    ) -> anyhow::Result<Self> {
+        if first_shard {
+            out.rec
+                .log_static(PARAMETERS, &rerun::TextDocument::new(header.to_owned()))?;
+        }
+        Ok(Self {
+            out,
+            keys: keys.to_vec(),
+            first_shard,
+            runs: Vec::new(),
+        })
     }
-    let index: Vec<i64> = runs.iter().map(|r| r.point.index as i64).collect();
-    for (k, key) in keys.iter().enumerate() {
-        let values: Vec<Option<f64>> = runs
-            .iter()
-            .map(|r| Some(r.point.assignments[k].1))
-            .collect();
-        out.series_on(
-            &format!("sweep/values/{}", key.replace('.', "/")),
-            "run",
-            &index,
-            &values,
-        )?;
-    }
-    out.summaries("sweep/summary", "run", &index, runs, first_shard)?;
-    for r in runs {
-        let Some(curves) = &r.curves else { continue };
+
+    fn point(&mut self, r: &PointResult) -> anyhow::Result<()> {
+        self.runs.push((
+            r.point.index as i64,
+            r.point.assignments.iter().map(|(_, v)| *v).collect(),
+            r.summary,
+        ));
+        let Some(curves) = &r.curves else {
+            return Ok(());
+        };
         let tl =
             Timelines::from_samples(curves.t.iter().copied().zip(curves.theta.iter().copied()));
         let label = crate::sweep::describe(&r.point);
@@ -48,39 +69,60 @@ pub fn write(
             for c in KneeCase::ALL {
                 let path = format!("sweep/runs/run_{:05}/{load}/{}", r.point.index, c.key());
                 style_series(
-                    rec,
+                    &self.out.rec,
                     &path,
                     &format!("{} {label}", c.label()),
                     style::case_colour(c, true),
                     1.5,
                 )?;
-                out.series(&path, &tl, &curves.loads[c as usize][j])?;
+                self.out.series(&path, &tl, &curves.loads[c][j])?;
             }
         }
+        Ok(())
     }
-    if first_shard {
-        let summary = |title: &str, name: &str| {
-            bp::time_series(
-                title,
-                &[
-                    &format!("sweep/summary/bjk/{name}"),
-                    &format!("sweep/summary/pj/{name}"),
-                ],
-            )
-        };
-        let layout = bp::vertical(vec![
-            bp::horizontal(vec![
-                summary("f_r at 0⁻ [N] per run", "f_r_before_zero"),
-                summary("f_r at 0⁺ [N] per run", "f_r_after_zero"),
-                summary("peak |f_r| [N] per run", "peak_abs_f_r"),
-                summary("largest condition number per run", "max_condition"),
-            ]),
-            bp::horizontal(vec![
-                bp::time_series("varied values per run", &["sweep/values/**"]),
-                bp::text("sweep", "parameters"),
-            ]),
-        ]);
-        bp::send(rec, super::APP_ID, 0x04, &layout, "run")?;
+
+    fn end(&mut self) -> anyhow::Result<()> {
+        let index: Vec<i64> = self.runs.iter().map(|r| r.0).collect();
+        for (k, key) in self.keys.iter().enumerate() {
+            let values: Vec<Option<f64>> = self.runs.iter().map(|r| Some(r.1[k])).collect();
+            self.out
+                .series_on(&value_path(key), timeline::RUN, &index, &values)?;
+        }
+        let summaries: Vec<&FlexionSummary> = self.runs.iter().map(|r| &r.2).collect();
+        self.out
+            .summaries(SUMMARY, timeline::RUN, &index, &summaries, self.first_shard)?;
+        if self.first_shard {
+            let summary = |title: &str, name: &str| {
+                let paths = KneeCase::ALL.map(|c| super::summary_path(SUMMARY, c, name));
+                bp::time_series(title, &paths.each_ref().map(String::as_str))
+            };
+            let layout = bp::vertical(vec![
+                bp::horizontal(vec![
+                    summary("f_r at 0⁻ [N] per run", "f_r_before_zero"),
+                    summary("f_r at 0⁺ [N] per run", "f_r_after_zero"),
+                    summary("peak |f_r| [N] per run", "peak_abs_f_r_exo"),
+                    summary("largest condition number per run", "max_condition"),
+                ]),
+                bp::horizontal(vec![
+                    bp::time_series(
+                        "varied values per run",
+                        &[&super::entities::subtree(VALUES)],
+                    ),
+                    bp::text("sweep", PARAMETERS),
+                ]),
+            ]);
+            bp::send(&self.out.rec, super::APP_ID, 0x04, &layout, timeline::RUN)?;
+        }
+        Ok(())
     }
-    Ok(())
+}
+
+impl Exporter<PointResult> for SweepWriter<'_> {
+    fn export(&mut self, r: &PointResult) -> Result<(), RunError> {
+        self.point(r).map_err(|e| self.out.error(format!("{e:#}")))
+    }
+
+    fn finish(&mut self) -> Result<(), RunError> {
+        self.end().map_err(|e| self.out.error(format!("{e:#}")))
+    }
 }

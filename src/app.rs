@@ -1,0 +1,131 @@
+//! What each command does, from a validated model to files: runs the physics through the run
+//! driver and hands the results to the writers. The CLI parses and calls these; library users
+//! can call them too.
+
+use std::path::{Path, PathBuf};
+
+use crate::csv::SweepCsv;
+use crate::error::{InputError, RunError};
+use crate::model::Model;
+use crate::params::Params;
+use crate::recording::contact;
+use crate::recording::eta_sweep::EtaSweepWriter;
+use crate::recording::flexion::FlexionWriter;
+use crate::recording::sweep::SweepWriter;
+use crate::recording::{self, CapturedRow, Out, RecordingKind};
+use crate::run::{FlexionRun, drive};
+use crate::sweep::{self, SweepAxis, SweepPoint};
+
+/// Writes the chosen recordings into `dir` (which must exist); returns the files written and,
+/// with `capture`, every scalar each file received.
+pub fn write_recordings(
+    model: &Model,
+    dir: &Path,
+    kinds: &[RecordingKind],
+    capture: bool,
+) -> Result<Vec<(PathBuf, Vec<CapturedRow>)>, RunError> {
+    let mut files = Vec::new();
+    for &kind in kinds {
+        let out = Out::create(
+            dir,
+            kind.file_name(),
+            recording::recording_id(model, kind),
+            capture,
+        )?;
+        match kind {
+            RecordingKind::Contact => {
+                let results = model.contact.results()?;
+                contact::write(&out, model, &results)
+                    .map_err(|e| out.error(format!("{e:#}")))?;
+            }
+            RecordingKind::Flexion => {
+                let snapshots = flexion_snapshots(model)?;
+                let mut w = FlexionWriter::new(&out, model, &snapshots)
+                    .map_err(|e| out.error(format!("{e:#}")))?;
+                drive(FlexionRun::new(model, true)?, &mut [&mut w])?;
+            }
+            RecordingKind::EtaSweep => {
+                let points = sweep::grid(&[SweepAxis {
+                    key: "exo.eta_kg_per_m",
+                    values: model.eta_sweep.clone(),
+                }])?;
+                let models = sweep::models(model.params(), &points)?;
+                let mut w =
+                    EtaSweepWriter::new(&out, model).map_err(|e| out.error(format!("{e:#}")))?;
+                drive(FlexionRun::new(model, false)?, &mut [&mut w])?;
+                sweep::run_points(&models, &points, true, &|| {}, &mut w)?;
+            }
+        }
+        files.push(out.finish()?);
+    }
+    Ok(files)
+}
+
+/// Model 3's outline snapshots within the trajectory's range (for the condyle scene).
+fn flexion_snapshots(model: &Model) -> Result<Vec<crate::contact::Snapshot>, InputError> {
+    let (lo, hi) = (model.profile.theta_start, model.profile.theta_end);
+    let angles: Vec<f64> = model
+        .contact
+        .snapshots
+        .iter()
+        .copied()
+        .filter(|t| *t >= lo - 1e-12 && *t <= hi + 1e-12)
+        .collect();
+    model
+        .condyle
+        .snapshots(&angles)
+        .map_err(|e| crate::model::contact_input_error(2, e))
+}
+
+/// A sweep as the command line asks for it.
+pub struct SweepRequest {
+    pub base: Params,
+    pub axes: Vec<SweepAxis>,
+    /// The `--vary` specs as typed (they go into the recording's description and id).
+    pub vary: Vec<String>,
+    /// (i, n): the i-th of n shards (1-based).
+    pub shard: (usize, usize),
+    pub out_dir: PathBuf,
+    pub name: String,
+    pub keep_curves: bool,
+    /// Called after each point (a progress bar).
+    pub on_done: Box<dyn Fn() + Sync>,
+}
+
+/// Runs a sweep (or one shard) and writes `NAME.rrd` and `NAME.csv`
+/// (`NAME.shard-I-of-N.*` for a shard); returns the two paths.
+pub fn run_sweep(
+    req: &SweepRequest,
+    points: &[SweepPoint],
+    models: &[Model],
+    total: usize,
+) -> Result<[PathBuf; 2], RunError> {
+    let (i, n) = req.shard;
+    let suffix = if n > 1 {
+        format!(".shard-{i}-of-{n}")
+    } else {
+        String::new()
+    };
+    let keys: Vec<&'static str> = req.axes.iter().map(|x| x.key).collect();
+    let header = format!(
+        "# kneesim {} sweep over {} ({total} runs in all; this file: shard {i} of {n})\n{}",
+        recording::VERSION,
+        req.vary.join(" "),
+        req.base.to_toml_string()
+    );
+    let out = Out::create(
+        &req.out_dir,
+        &format!("{}{suffix}.rrd", req.name),
+        recording::sweep_recording_id(&req.base, &req.vary),
+        false,
+    )?;
+    let mut rrd = SweepWriter::new(&out, &keys, &header, i == 1)
+        .map_err(|e| out.error(format!("{e:#}")))?;
+    let mut csv = SweepCsv::new(&keys, i == 1);
+    let mut both = crate::run::Tee(&mut rrd, &mut csv);
+    sweep::run_points(models, points, req.keep_curves, &*req.on_done, &mut both)?;
+    let (rrd_path, _) = out.finish()?;
+    let csv_path =
+        crate::output::write_file(&req.out_dir, &format!("{}{suffix}.csv", req.name), csv.text.as_bytes())?;
+    Ok([rrd_path, csv_path])
+}

@@ -1,0 +1,299 @@
+//! Every parameter of a run in one typed structure, described by one declarative table
+//! ([`spec::SPEC`]): key, documentation, unit, check, default and accessor per field. Validation
+//! and its messages, the commented `kneesim params` output, TOML in and out, `--set` resolution
+//! and its suggestions all come from that table.
+//!
+//! Units are in the key names (`_deg`, `_mm`, `_m`, `_s`, `_kg`): files keep the paper's units;
+//! [`crate::model::Model`] converts them to SI once. Defaults are MODEL.md's.
+
+pub mod spec;
+mod text;
+
+pub use crate::exoskeleton::Assembly;
+pub use spec::{Bound, Field, Init, Kind, Limit, LIMITS, SPEC, field, resolve_key};
+
+use crate::error::InputError;
+
+/// All parameters of one run. Build with [`Params::default`], [`Params::from_toml_str`] or
+/// [`Params::from_file`], change single keys with [`Params::set`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Params {
+    pub trajectory: TrajectoryParams,
+    pub leg: LegParams,
+    pub knee: KneeParams,
+    pub exo: ExoParams,
+    pub contact: ContactParams,
+    pub eta_sweep: EtaSweepParams,
+    pub recording: RecordingParams,
+}
+
+/// Trapezoidal flexion (MODEL.md §2).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TrajectoryParams {
+    pub theta_start_deg: f64,
+    pub theta_end_deg: f64,
+    pub t_acc_s: f64,
+    pub t_cruise_s: f64,
+    pub t_dec_s: f64,
+    pub dt_s: f64,
+}
+
+impl TrajectoryParams {
+    /// T = t_acc + t_cruise + t_dec [s].
+    pub fn duration_s(&self) -> f64 {
+        self.t_acc_s + self.t_cruise_s + self.t_dec_s
+    }
+}
+
+/// The calf as one lumped mass at O (Table 2, MODEL.md §5).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LegParams {
+    pub lower_leg_mass_kg: f64,
+    pub foot_mass_kg: f64,
+    pub j_o_kg_m2: f64,
+    pub gravity_m_s2: f64,
+}
+
+/// Where the BJK's r(θ) comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RSource {
+    /// The paper's polynomial fit, Eq. 8.
+    #[default]
+    Eq8,
+    /// |Ci(θ) − O| from the Model 3 contact kinematics (MODEL.md §3).
+    Model3,
+}
+
+/// An enumerated parameter: its TOML names, in the order of `ALL`.
+pub trait Choice: Sized + Copy + PartialEq + 'static {
+    const ALL: &'static [Self];
+    const NAMES: &'static [&'static str];
+
+    fn name(self) -> &'static str {
+        let i = Self::ALL.iter().position(|c| *c == self).expect("listed");
+        Self::NAMES[i]
+    }
+
+    fn from_name(name: &str) -> Option<Self> {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == name)
+            .map(|i| Self::ALL[i])
+    }
+}
+
+impl Choice for RSource {
+    const ALL: &'static [Self] = &[Self::Eq8, Self::Model3];
+    const NAMES: &'static [&'static str] = &["eq8", "model3"];
+}
+
+impl Choice for Assembly {
+    const ALL: &'static [Self] = &[Self::Continuity, Self::NearestCi];
+    const NAMES: &'static [&'static str] = &["continuity", "nearest_ci"];
+}
+
+/// Knee models for the dynamics (MODEL.md §4).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct KneeParams {
+    pub r_source: RSource,
+    /// Eq. 8 coefficients c0..c4 of r(θ) = Σ cᵢ θⁱ, r in mm, θ in rad.
+    pub eq8_mm: Vec<f64>,
+    /// PJ radius; absent: r(θ_align), so PJ and BJK coincide where the exoskeleton is fitted.
+    pub r_pj_mm: Option<f64>,
+}
+
+/// The exoskeleton dyad (MODEL.md §6, Table 2).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ExoParams {
+    pub eta_kg_per_m: f64,
+    /// L₁: the upper link runs from the thigh pin A, this far proximal to Ci, to K.
+    pub upper_link_length_m: f64,
+    pub lower_link_length_m: f64,
+    /// Fitting posture; absent: θ_start.
+    pub theta_align_deg: Option<f64>,
+    /// Which loop-closure solution K follows.
+    pub assembly: Assembly,
+    /// A sample whose Newton–Euler system has a larger condition number is flagged singular.
+    pub singular_condition: f64,
+}
+
+/// Contact kinematics scenario (MODEL.md §3, Table 1).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ContactParams {
+    pub omega_rad_s: f64,
+    pub theta_min_deg: f64,
+    pub theta_max_deg: f64,
+    pub step_deg: f64,
+    pub snapshot_every_deg: f64,
+    pub initial_contact_x_mm: f64,
+    pub r0_mm: f64,
+    pub model1: Model1Params,
+    pub model2: Model2Params,
+    pub model3: Model3Params,
+}
+
+/// Model 1: two sequential circles on a flat tibia.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Model1Params {
+    pub extension_radius_mm: f64,
+    pub flexion_radius_mm: f64,
+    pub switch_deg: f64,
+    pub roll_slide_ratio: f64,
+}
+
+/// Model 2: one ellipse rolling on a flat tibia.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Model2Params {
+    pub major_mm: f64,
+    pub minor_mm: f64,
+}
+
+/// Model 3: femoral ellipse rolling and sliding on a tibial ellipse, sliding law from Eq. 7.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Model3Params {
+    pub femur_major_mm: f64,
+    pub femur_minor_mm: f64,
+    pub tibia_major_mm: f64,
+    pub tibia_minor_mm: f64,
+    /// Eq. 7a coefficients c0..c5 of s_roll/r_maj (θ in rad, the paper's sign).
+    pub eq7_roll: Vec<f64>,
+    /// Eq. 7b coefficients c0..c5 of s_slide/r_maj.
+    pub eq7_slide: Vec<f64>,
+}
+
+/// The η sweep written to `eta_sweep.rrd`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EtaSweepParams {
+    pub eta_min_kg_per_m: f64,
+    pub eta_max_kg_per_m: f64,
+    pub eta_step_kg_per_m: f64,
+}
+
+impl EtaSweepParams {
+    /// Number of η values, both ends included.
+    pub fn count(&self) -> f64 {
+        ((self.eta_max_kg_per_m - self.eta_min_kg_per_m) / self.eta_step_kg_per_m + 1e-9).floor()
+            + 1.0
+    }
+
+    /// The η values: min to max every step, both ends included [kg/m].
+    pub fn values(&self) -> Vec<f64> {
+        (0..self.count() as usize)
+            .map(|i| self.eta_min_kg_per_m + self.eta_step_kg_per_m * i as f64)
+            .collect()
+    }
+}
+
+/// What goes into the recordings besides the model's values.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RecordingParams {
+    /// Scene poses are logged at most this often (series are logged at every sample).
+    pub scene_dt_s: f64,
+    /// Refuse runs whose recordings would be larger than this.
+    pub max_output_mib: f64,
+}
+
+/// A parameter value as the accessors of [`SPEC`] pass it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Float(f64),
+    /// An optional key that is not set.
+    Absent,
+    /// A choice, by name.
+    Text(String),
+    List(Vec<f64>),
+}
+
+impl Value {
+    pub(crate) fn float(&self) -> f64 {
+        match self {
+            Self::Float(v) => *v,
+            other => panic!("expected a float, got {other:?}"),
+        }
+    }
+
+    pub(crate) fn opt_float(&self) -> Option<f64> {
+        match self {
+            Self::Float(v) => Some(*v),
+            Self::Absent => None,
+            other => panic!("expected a float or nothing, got {other:?}"),
+        }
+    }
+
+    pub(crate) fn list(&self) -> Vec<f64> {
+        match self {
+            Self::List(v) => v.clone(),
+            other => panic!("expected a list, got {other:?}"),
+        }
+    }
+
+    pub(crate) fn choice<C: Choice>(&self) -> C {
+        match self {
+            Self::Text(s) => C::from_name(s).expect("validated choice"),
+            other => panic!("expected a choice, got {other:?}"),
+        }
+    }
+}
+
+impl Default for Params {
+    /// MODEL.md's defaults, from [`SPEC`].
+    fn default() -> Self {
+        let mut p = Self {
+            trajectory: Default::default(),
+            leg: Default::default(),
+            knee: Default::default(),
+            exo: Default::default(),
+            contact: Default::default(),
+            eta_sweep: Default::default(),
+            recording: Default::default(),
+        };
+        for f in SPEC {
+            (f.set)(&mut p, f.init.value());
+        }
+        p
+    }
+}
+
+impl Params {
+    /// Checks every field against its range and every limit that involves several fields,
+    /// before any work starts; the first violation names the key (or keys).
+    pub fn validate(&self) -> Result<(), InputError> {
+        for f in SPEC {
+            f.check(self)?;
+        }
+        for l in LIMITS {
+            l.check(self)?;
+        }
+        Ok(())
+    }
+
+    /// The value of one key (full path, alias or unique leaf name).
+    pub fn get(&self, key: &str) -> Result<Value, InputError> {
+        Ok((field(resolve_key(key)?).expect("resolved").get)(self))
+    }
+
+    /// A numeric key's value; absent optional keys give None.
+    pub fn get_f64(&self, key: &str) -> Result<Option<f64>, InputError> {
+        let path = resolve_key(key)?;
+        match self.get(path)? {
+            Value::Float(v) => Ok(Some(v)),
+            Value::Absent => Ok(None),
+            _ => Err(InputError::NotNumeric {
+                field: path.to_owned(),
+            }),
+        }
+    }
+
+    /// Sets one numeric key to a value (for sweeps and the optimiser).
+    pub fn set_f64(&mut self, key: &str, v: f64) -> Result<(), InputError> {
+        let path = resolve_key(key)?;
+        let f = field(path).expect("resolved");
+        if !f.kind.is_numeric() {
+            return Err(InputError::NotNumeric {
+                field: path.to_owned(),
+            });
+        }
+        (f.set)(self, Value::Float(v));
+        Ok(())
+    }
+}

@@ -1,0 +1,157 @@
+//! The recordings' entity paths and timelines, from single-source tables: the schema, the
+//! static and per-sample logging and the blueprints all take their paths from here.
+
+use crate::knee::KneeCase;
+
+/// Timeline names.
+pub mod timeline {
+    /// Duration [s], on every sample.
+    pub const TIME: &str = "time";
+    /// θ in millidegrees, rounded, on every sample.
+    pub const THETA_MDEG: &str = "theta_mdeg";
+    /// η in g/m, for the per-η summaries of `eta_sweep.rrd`.
+    pub const ETA_G_PER_M: &str = "eta_g_per_m";
+    /// The global run index of a sweep.
+    pub const RUN: &str = "run";
+}
+
+/// The run's parameters as TOML (every file).
+pub const PARAMETERS: &str = "parameters";
+
+/// An entity of the contract: path, archetype, unit.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SchemaEntry {
+    pub path: String,
+    pub archetype: &'static str,
+    pub unit: &'static str,
+}
+
+pub fn entry(path: impl Into<String>, archetype: &'static str, unit: &'static str) -> SchemaEntry {
+    SchemaEntry {
+        path: path.into(),
+        archetype,
+        unit,
+    }
+}
+
+/// The archetype of a scene root: the static y-flip of [`super::blueprint::flip_y`].
+pub const FLIP: &str = "Transform3D (y-flip)";
+
+/// The parts of a leg-and-exoskeleton scene, `scene/{bjk,pj}/...` (Fig. 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LegPart {
+    Thigh,
+    Calf,
+    Mass,
+    Path,
+    ExoUpper,
+    ExoLower,
+    ExoKnee,
+}
+
+impl LegPart {
+    pub const ALL: [LegPart; 7] = [
+        Self::Thigh,
+        Self::Calf,
+        Self::Mass,
+        Self::Path,
+        Self::ExoUpper,
+        Self::ExoLower,
+        Self::ExoKnee,
+    ];
+
+    /// Path below the scene root.
+    pub fn rel(self) -> &'static str {
+        match self {
+            Self::Thigh => "thigh",
+            Self::Calf => "calf",
+            Self::Mass => "mass",
+            Self::Path => "path",
+            Self::ExoUpper => "exo/upper",
+            Self::ExoLower => "exo/lower",
+            Self::ExoKnee => "exo/knee",
+        }
+    }
+
+    pub fn archetype(self) -> &'static str {
+        match self {
+            Self::Mass | Self::ExoKnee => "Points2D",
+            _ => "LineStrips2D",
+        }
+    }
+}
+
+/// The scene root of one knee under `root` (`scene` in flexion.rrd).
+pub fn leg_root(root: &str, case: KneeCase) -> String {
+    format!("{root}/{}", case.key())
+}
+
+/// One part of one knee's scene.
+pub fn leg_path(root: &str, case: KneeCase, part: LegPart) -> String {
+    format!("{}/{}", leg_root(root, case), part.rel())
+}
+
+/// The parts of a condyle scene: Model 3 under `scene/condyle` in flexion.rrd, Models 1–3
+/// under `contact/model{1,2,3}` in contact.rrd.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CondylePart {
+    Tibia,
+    Femur,
+    Contact,
+    InitialContact,
+    /// The femur's osculating circle at the contact (contact.rrd only).
+    Osculating,
+    Snapshots,
+}
+
+impl CondylePart {
+    pub const ALL: [CondylePart; 6] = [
+        Self::Tibia,
+        Self::Femur,
+        Self::Contact,
+        Self::InitialContact,
+        Self::Osculating,
+        Self::Snapshots,
+    ];
+
+    pub fn rel(self) -> &'static str {
+        match self {
+            Self::Tibia => "tibia",
+            Self::Femur => "femur",
+            Self::Contact => "contact",
+            Self::InitialContact => "initial_contact",
+            Self::Osculating => "osculating",
+            Self::Snapshots => "snapshots",
+        }
+    }
+
+    pub fn archetype(self) -> &'static str {
+        match self {
+            Self::Contact | Self::InitialContact => "Points2D",
+            Self::Osculating => "Ellipses2D",
+            Self::Femur => "LineStrips2D + Transform3D",
+            Self::Tibia | Self::Snapshots => "LineStrips2D",
+        }
+    }
+}
+
+/// One part of a condyle scene under `root`.
+pub fn condyle_path(root: &str, part: CondylePart) -> String {
+    format!("{root}/{}", part.rel())
+}
+
+/// The schema entries of a condyle scene with the given parts.
+pub fn condyle_schema(root: &str, parts: &[CondylePart]) -> Vec<SchemaEntry> {
+    let mut v = vec![entry(root, FLIP, "1")];
+    v.extend(
+        parts
+            .iter()
+            .map(|p| entry(condyle_path(root, *p), p.archetype(), "mm")),
+    );
+    v
+}
+
+/// The root of a 2D-view query: everything below `path`.
+pub fn subtree(path: &str) -> String {
+    format!("{path}/**")
+}

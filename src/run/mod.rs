@@ -1,0 +1,281 @@
+//! The run driver (the `mjData` side): the staged inverse dynamics of [`crate::dynamics`] stepped
+//! over the model's time grid for both knees, as an iterator of chunks so that millions of
+//! samples stream in bounded memory. [`drive`] feeds the chunks to [`Exporter`]s (the
+//! recordings, CSV, in-memory arrays) and folds them into one [`FlexionSummary`].
+
+mod summary;
+
+pub use summary::{CaseSummary, FlexionSummary, QUANTITIES, Quantity, ZERO_TOL};
+
+use nalgebra::Vector2;
+
+use crate::contact::{ContactSample, ContactState};
+use crate::dynamics::{CaseSample, inverse_dynamics};
+use crate::error::{InputError, RunError};
+use crate::exoskeleton::Assembly;
+use crate::knee::{KneeCase, PerKnee};
+use crate::model::Model;
+use crate::trajectory::Motion;
+
+/// Samples per chunk: bounds memory for long runs (about 20 MB per chunk).
+pub const CHUNK: usize = 1 << 14;
+
+/// A consumer of results, fed in order: a recording, a CSV file, in-memory arrays. Exporters
+/// only map results to their format; they compute no physics.
+pub trait Exporter<R: ?Sized> {
+    /// Takes the next piece of results.
+    fn export(&mut self, item: &R) -> Result<(), RunError>;
+    /// Called once after the last piece.
+    fn finish(&mut self) -> Result<(), RunError> {
+        Ok(())
+    }
+}
+
+/// Both knee models and (optionally) the Model 3 condyle at one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlexionSample {
+    pub index: usize,
+    pub motion: Motion,
+    pub cases: PerKnee<CaseSample>,
+    pub condyle: Option<ContactSample>,
+}
+
+impl FlexionSample {
+    pub fn case(&self, c: KneeCase) -> &CaseSample {
+        &self.cases[c]
+    }
+}
+
+/// The Model 3 condyle along the trajectory: integrated exactly at node samples every
+/// `stride` samples, cubic Hermite dense output in between.
+struct CondyleTrack {
+    stride: usize,
+    /// The nodes around the current sample: (index, state).
+    a: (usize, ContactState),
+    b: (usize, ContactState),
+}
+
+impl CondyleTrack {
+    fn new(m: &Model, stride: usize) -> Result<Self, InputError> {
+        let theta = |i: usize| m.motion_at(i).theta;
+        let start = advance(m, &m.condyle.initial_state(), theta(0))?;
+        let j = stride.min(m.grid.len() - 1);
+        let next = advance(m, &start, theta(j))?;
+        Ok(Self {
+            stride,
+            a: (0, start),
+            b: (j, next),
+        })
+    }
+
+    fn state(&mut self, m: &Model, index: usize, theta: f64) -> Result<ContactState, InputError> {
+        if index >= self.b.0 && index > self.a.0 {
+            let last = m.grid.len() - 1;
+            let j = (self.b.0 + self.stride).min(last);
+            let next = if j == self.b.0 {
+                self.b.1
+            } else {
+                advance(m, &self.b.1, m.motion_at(j).theta)?
+            };
+            self.a = self.b;
+            self.b = (j, next);
+        }
+        Ok(if index == self.a.0 {
+            self.a.1
+        } else {
+            m.condyle.interpolate(&self.a.1, &self.b.1, theta)
+        })
+    }
+}
+
+/// One step of the condyle integration; a failure names Model 3's keys.
+fn advance(m: &Model, from: &ContactState, theta: f64) -> Result<ContactState, InputError> {
+    m.condyle
+        .advance(from, theta)
+        .map_err(|e| crate::model::contact_input_error(2, e))
+}
+
+/// Spacing of the condyle's integration nodes [s]: fine enough that the cubic Hermite dense
+/// output in between is exact to rounding (Δθ ≤ 0.08° at the default speed).
+pub const CONDYLE_NODE_DT: f64 = 1e-3;
+
+/// Samples between the condyle's integration nodes: CONDYLE_NODE_DT over the grid's dt,
+/// rounded, at least 1.
+fn condyle_stride(m: &Model) -> usize {
+    ((CONDYLE_NODE_DT / m.grid.dt()).round() as usize).max(1)
+}
+
+/// Samples per scene frame: `recording.scene_dt_s` over the grid's dt, rounded, at least 1.
+pub fn scene_stride(m: &Model) -> usize {
+    ((m.recording.scene_dt / m.grid.dt()).round() as usize).max(1)
+}
+
+/// Steps the model over its time grid; iterating yields chunks of [`CHUNK`] samples.
+pub struct FlexionRun<'m> {
+    model: &'m Model,
+    next: usize,
+    k_prev: PerKnee<Vector2<f64>>,
+    condyle: Option<CondyleTrack>,
+}
+
+impl<'m> FlexionRun<'m> {
+    /// A run from the first sample; `with_condyle` also follows the Model 3 contact
+    /// (integrated at nodes [`CONDYLE_NODE_DT`] apart, cubic Hermite dense output in between).
+    pub fn new(model: &'m Model, with_condyle: bool) -> Result<Self, RunError> {
+        let k_prev = PerKnee::try_from_fn(|c| initial_knee(model, c))?;
+        let condyle = if with_condyle {
+            Some(CondyleTrack::new(model, condyle_stride(model))?)
+        } else {
+            None
+        };
+        Ok(Self {
+            model,
+            next: 0,
+            k_prev,
+            condyle,
+        })
+    }
+
+    /// Samples still to come.
+    pub fn remaining(&self) -> usize {
+        self.model.grid.len() - self.next
+    }
+
+    /// The next `max` samples (None when done).
+    pub fn next_chunk(&mut self, max: usize) -> Option<Result<Vec<FlexionSample>, RunError>> {
+        if self.remaining() == 0 {
+            return None;
+        }
+        if crate::interrupt::requested() {
+            return Some(Err(RunError::Interrupted));
+        }
+        let n = max.min(self.remaining());
+        let mut out = Vec::with_capacity(n);
+        for _ in 0..n {
+            match self.step() {
+                Ok(s) => out.push(s),
+                Err(e) => return Some(Err(e)),
+            }
+        }
+        Some(Ok(out))
+    }
+
+    fn step(&mut self) -> Result<FlexionSample, RunError> {
+        let m = self.model;
+        let index = self.next;
+        let motion = m.motion_at(index);
+        let cases = PerKnee::try_from_fn(|c| {
+            let dyad = &m.dyads[c];
+            let near = match dyad.assembly {
+                Assembly::Continuity => self.k_prev[c],
+                Assembly::NearestCi => Vector2::zeros(),
+            };
+            let s = inverse_dynamics(&m.calf, &m.knees[c], dyad, &motion, near)
+                .map_err(|u| crate::model::unreachable(dyad, c, &motion, u))?;
+            self.k_prev[c] = s.dyad.k;
+            Ok::<_, InputError>(s)
+        })?;
+        let condyle = match self.condyle.as_mut() {
+            Some(track) => Some(m.condyle.sample(&track.state(m, index, motion.theta)?)),
+            None => None,
+        };
+        self.next += 1;
+        Ok(FlexionSample {
+            index,
+            motion,
+            cases,
+            condyle,
+        })
+    }
+
+    /// Every sample in one vector.
+    pub fn collect_all(self) -> Result<Vec<FlexionSample>, RunError> {
+        let mut all = Vec::with_capacity(self.remaining());
+        for chunk in self {
+            all.extend(chunk?);
+        }
+        Ok(all)
+    }
+
+    /// The summary of the whole run, without keeping the samples.
+    pub fn summarise(mut self) -> Result<FlexionSummary, RunError> {
+        let mut summary = FlexionSummary::default();
+        while self.remaining() > 0 {
+            if crate::interrupt::requested() {
+                return Err(RunError::Interrupted);
+            }
+            for _ in 0..CHUNK.min(self.remaining()) {
+                summary.add(&self.step()?);
+            }
+        }
+        Ok(summary)
+    }
+}
+
+impl Iterator for FlexionRun<'_> {
+    type Item = Result<Vec<FlexionSample>, RunError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        self.next_chunk(CHUNK)
+    }
+}
+
+/// Runs `run` to the end, feeding every chunk to each exporter in order, then finishes them;
+/// returns the run's summary.
+pub fn drive(
+    run: FlexionRun,
+    exporters: &mut [&mut dyn Exporter<[FlexionSample]>],
+) -> Result<FlexionSummary, RunError> {
+    if exporters.is_empty() {
+        return run.summarise();
+    }
+    let mut summary = FlexionSummary::default();
+    for chunk in run {
+        let chunk = chunk?;
+        summary.update(&chunk);
+        for e in exporters.iter_mut() {
+            e.export(&chunk)?;
+        }
+    }
+    for e in exporters.iter_mut() {
+        e.finish()?;
+    }
+    Ok(summary)
+}
+
+/// K at the first sample, traced by continuity back from the fitting (K = Ci at θ_align).
+fn initial_knee(m: &Model, case: KneeCase) -> Result<Vector2<f64>, InputError> {
+    let dyad = &m.dyads[case];
+    let mut k = Vector2::zeros();
+    if dyad.assembly == Assembly::NearestCi {
+        return Ok(k);
+    }
+    let i_align = m.sample_index(m.profile.time_at(m.theta_align));
+    for i in (0..=i_align).rev() {
+        let motion = m.motion_at(i);
+        let ks = crate::knee::KneeModel::state(&m.knees[case], &motion);
+        k = dyad
+            .assemble(ks.o, k)
+            .map_err(|u| crate::model::unreachable(dyad, case, &motion, u))?
+            .k;
+    }
+    Ok(k)
+}
+
+/// Two exporters fed the same results.
+pub struct Tee<'a, R: ?Sized>(
+    pub &'a mut dyn Exporter<R>,
+    pub &'a mut dyn Exporter<R>,
+);
+
+impl<R: ?Sized> Exporter<R> for Tee<'_, R> {
+    fn export(&mut self, item: &R) -> Result<(), RunError> {
+        self.0.export(item)?;
+        self.1.export(item)
+    }
+
+    fn finish(&mut self) -> Result<(), RunError> {
+        self.0.finish()?;
+        self.1.finish()
+    }
+}

@@ -1,0 +1,170 @@
+//! The one summariser of a run: peaks, the loads either side of θ = 0, the condition number,
+//! the self-checks, folded sample by sample.
+
+use super::FlexionSample;
+use crate::knee::{KneeCase, PerKnee};
+
+/// |θ| below this counts as θ = 0 when looking for the samples either side of full extension.
+pub const ZERO_TOL: f64 = 1e-12;
+
+/// Summary loads of one knee case, accumulated over a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CaseSummary {
+    pub peak_abs_f_r_exo: f64,
+    pub peak_abs_f_theta_exo: f64,
+    pub peak_abs_tau_a_exo: f64,
+    pub peak_abs_f_r_no_exo: f64,
+    /// f_r with the exoskeleton at the last sample with θ < 0 and the first with θ > 0.
+    pub f_r_before_zero: Option<f64>,
+    pub f_r_after_zero: Option<f64>,
+    pub f_r_no_exo_before_zero: Option<f64>,
+    pub f_r_no_exo_after_zero: Option<f64>,
+    pub theta_before_zero: Option<f64>,
+    pub theta_after_zero: Option<f64>,
+    pub max_condition: f64,
+    pub singular_samples: usize,
+    /// Largest r − r(first sample) [m].
+    pub r_growth: f64,
+    /// Smallest |bend| [rad].
+    pub min_abs_bend: f64,
+    /// Largest Newton–Euler residual [N] and |power residual| [W].
+    pub max_residual: f64,
+    pub max_power_residual: f64,
+}
+
+impl Default for CaseSummary {
+    fn default() -> Self {
+        Self {
+            peak_abs_f_r_exo: 0.0,
+            peak_abs_f_theta_exo: 0.0,
+            peak_abs_tau_a_exo: 0.0,
+            peak_abs_f_r_no_exo: 0.0,
+            f_r_before_zero: None,
+            f_r_after_zero: None,
+            f_r_no_exo_before_zero: None,
+            f_r_no_exo_after_zero: None,
+            theta_before_zero: None,
+            theta_after_zero: None,
+            max_condition: 0.0,
+            singular_samples: 0,
+            r_growth: 0.0,
+            min_abs_bend: f64::INFINITY,
+            max_residual: 0.0,
+            max_power_residual: 0.0,
+        }
+    }
+}
+
+/// A summary quantity of one knee case: the name the sweep CSV and the recordings both use,
+/// its unit and how to read it (None: undefined for this run).
+pub struct Quantity {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub get: fn(&CaseSummary) -> Option<f64>,
+}
+
+/// The per-run summary quantities, in CSV column order.
+pub const QUANTITIES: [Quantity; 9] = [
+    Quantity {
+        name: "peak_abs_f_r_exo",
+        unit: "N",
+        get: |s| Some(s.peak_abs_f_r_exo),
+    },
+    Quantity {
+        name: "peak_abs_f_theta_exo",
+        unit: "N",
+        get: |s| Some(s.peak_abs_f_theta_exo),
+    },
+    Quantity {
+        name: "peak_abs_tau_a_exo",
+        unit: "N·m",
+        get: |s| Some(s.peak_abs_tau_a_exo),
+    },
+    Quantity {
+        name: "peak_abs_f_r_no_exo",
+        unit: "N",
+        get: |s| Some(s.peak_abs_f_r_no_exo),
+    },
+    Quantity {
+        name: "f_r_before_zero",
+        unit: "N",
+        get: |s| s.f_r_before_zero,
+    },
+    Quantity {
+        name: "f_r_after_zero",
+        unit: "N",
+        get: |s| s.f_r_after_zero,
+    },
+    Quantity {
+        name: "max_condition",
+        unit: "1",
+        get: |s| Some(s.max_condition),
+    },
+    Quantity {
+        name: "singular_samples",
+        unit: "1",
+        get: |s| Some(s.singular_samples as f64),
+    },
+    Quantity {
+        name: "r_growth_mm",
+        unit: "mm",
+        get: |s| Some(s.r_growth * 1e3),
+    },
+];
+
+/// Per-run summary of both knees.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FlexionSummary {
+    pub cases: PerKnee<CaseSummary>,
+    r_start: PerKnee<Option<f64>>,
+    after_done: bool,
+}
+
+impl FlexionSummary {
+    /// Folds a chunk of samples (in order) into the summary.
+    pub fn update(&mut self, chunk: &[FlexionSample]) {
+        for s in chunk {
+            self.add(s);
+        }
+    }
+
+    /// Folds one sample (the next in order) into the summary.
+    pub fn add(&mut self, s: &FlexionSample) {
+        let th = s.motion.theta;
+        for (case, c) in s.cases.iter() {
+            let sum = &mut self.cases[case];
+            let r0 = *self.r_start[case].get_or_insert(c.knee.r);
+            sum.r_growth = sum.r_growth.max(c.knee.r - r0);
+            sum.peak_abs_f_r_no_exo = sum.peak_abs_f_r_no_exo.max(c.no_exo.f_r.abs());
+            sum.min_abs_bend = sum.min_abs_bend.min(c.dyad.bend.abs());
+            let exo_f_r = c.exo.as_ref().ok().map(|e| e.loads.f_r);
+            match &c.exo {
+                Ok(e) => {
+                    sum.peak_abs_f_r_exo = sum.peak_abs_f_r_exo.max(e.loads.f_r.abs());
+                    sum.peak_abs_f_theta_exo = sum.peak_abs_f_theta_exo.max(e.loads.f_theta.abs());
+                    sum.peak_abs_tau_a_exo = sum.peak_abs_tau_a_exo.max(e.loads.tau_a.abs());
+                    sum.max_condition = sum.max_condition.max(e.condition);
+                    sum.max_residual = sum.max_residual.max(e.residual[0].max(e.residual[1]));
+                    sum.max_power_residual = sum.max_power_residual.max(e.power_residual.abs());
+                }
+                Err(_) => sum.singular_samples += 1,
+            }
+            if th < -ZERO_TOL {
+                sum.f_r_before_zero = exo_f_r;
+                sum.f_r_no_exo_before_zero = Some(c.no_exo.f_r);
+                sum.theta_before_zero = Some(th);
+            } else if th > ZERO_TOL && !self.after_done && sum.theta_before_zero.is_some() {
+                sum.f_r_after_zero = exo_f_r;
+                sum.f_r_no_exo_after_zero = Some(c.no_exo.f_r);
+                sum.theta_after_zero = Some(th);
+            }
+        }
+        if th > ZERO_TOL {
+            self.after_done = true;
+        }
+    }
+
+    pub fn case(&self, c: KneeCase) -> &CaseSummary {
+        &self.cases[c]
+    }
+}
