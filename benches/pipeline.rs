@@ -4,9 +4,9 @@
 use std::hint::black_box;
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
+use kneesim::app::write_recordings;
 use kneesim::contact;
 use kneesim::dynamics::inverse_dynamics;
-use kneesim::app::write_recordings;
 use kneesim::recording::RecordingKind;
 use kneesim::{Model, Params};
 use nalgebra::Vector2;
@@ -24,10 +24,16 @@ fn core(c: &mut Criterion) {
                 let mut k = Vector2::zeros();
                 let mut acc = 0.0;
                 for s in 0..n {
-                    let motion = model.profile.at(model.grid.time(s));
-                    let out =
-                        inverse_dynamics(&model.calf, &model.knees[c], &model.dyads[c], &motion, k)
-                            .expect("reachable");
+                    let motion = model.motion_at(s);
+                    let out = inverse_dynamics(
+                        &model.calf,
+                        &model.knees[c],
+                        &model.dyads[c],
+                        &motion,
+                        k,
+                        false,
+                    )
+                    .expect("reachable");
                     k = out.dyad.k;
                     acc += out.exo.map_or(0.0, |e| e.loads.f_r);
                 }

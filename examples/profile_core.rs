@@ -10,13 +10,14 @@ fn main() {
     for _ in 0..repeats {
         let mut k = nalgebra::Vector2::zeros();
         for s in 0..model.grid.len() {
-            let motion = model.profile.at(model.grid.time(s));
+            let motion = model.motion_at(s);
             let out = kneesim::dynamics::inverse_dynamics(
                 &model.calf,
                 &model.knees.bjk,
                 &model.dyads.bjk,
                 &motion,
                 k,
+                false,
             )
             .expect("reachable");
             k = out.dyad.k;

@@ -35,8 +35,7 @@ pub fn write_recordings(
         match kind {
             RecordingKind::Contact => {
                 let results = model.contact.results()?;
-                contact::write(&out, model, &results)
-                    .map_err(|e| out.error(format!("{e:#}")))?;
+                contact::write(&out, model, &results).map_err(|e| out.error(format!("{e:#}")))?;
             }
             RecordingKind::Flexion => {
                 let snapshots = flexion_snapshots(model)?;
@@ -63,7 +62,11 @@ pub fn write_recordings(
 
 /// Model 3's outline snapshots within the trajectory's range (for the condyle scene).
 fn flexion_snapshots(model: &Model) -> Result<Vec<crate::contact::Snapshot>, InputError> {
-    let (lo, hi) = (model.profile.theta_start, model.profile.theta_end);
+    let (lo, hi) = (0..model.grid.len())
+        .map(|i| model.motion_at(i).theta)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+            (a.min(t), b.max(t))
+        });
     let angles: Vec<f64> = model
         .contact
         .snapshots
@@ -119,13 +122,16 @@ pub fn run_sweep(
         recording::sweep_recording_id(&req.base, &req.vary),
         false,
     )?;
-    let mut rrd = SweepWriter::new(&out, &keys, &header, i == 1)
-        .map_err(|e| out.error(format!("{e:#}")))?;
+    let mut rrd =
+        SweepWriter::new(&out, &keys, &header, i == 1).map_err(|e| out.error(format!("{e:#}")))?;
     let mut csv = SweepCsv::new(&keys, i == 1);
     let mut both = crate::run::Tee(&mut rrd, &mut csv);
     sweep::run_points(models, points, req.keep_curves, &*req.on_done, &mut both)?;
     let (rrd_path, _) = out.finish()?;
-    let csv_path =
-        crate::output::write_file(&req.out_dir, &format!("{}{suffix}.csv", req.name), csv.text.as_bytes())?;
+    let csv_path = crate::output::write_file(
+        &req.out_dir,
+        &format!("{}{suffix}.csv", req.name),
+        csv.text.as_bytes(),
+    )?;
     Ok([rrd_path, csv_path])
 }

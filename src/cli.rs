@@ -188,7 +188,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let text = match Model::new(p.clone()) {
                 Ok(model) => p.to_commented_toml(&|k| model.resolved(k)),
                 Err(e) => {
-                    eprintln!("note: these parameters do not build a model ({e}); absent keys are shown by what they stand for");
+                    eprintln!(
+                        "note: these parameters do not build a model ({e}); absent keys are shown by what they stand for"
+                    );
                     p.to_commented_toml(&|_| None)
                 }
             };
@@ -231,8 +233,7 @@ fn record(a: &RecordArgs) -> anyhow::Result<()> {
         crate::output::check_dir(dir)?;
     }
     crate::interrupt::install();
-    let written =
-        crate::app::write_recordings(&model, &a.out_dir, &kinds, a.export_csv.is_some())?;
+    let written = crate::app::write_recordings(&model, &a.out_dir, &kinds, a.export_csv.is_some())?;
     for (path, captured) in written {
         eprintln!("wrote {}", path.display());
         if let Some(dir) = &a.export_csv {

@@ -1,9 +1,16 @@
-//! Calf inverse dynamics (MODEL.md §5, Eq. 5–6) and the per-sample pipeline, staged like
-//! MuJoCo's inverse dynamics: position, velocity, acceleration, then forces, then self-checks.
+//! Calf inverse dynamics (MODEL.md §5, Eq. 5–6; MOTION.md §2) and the per-sample pipeline,
+//! staged like MuJoCo's inverse dynamics: position, velocity, acceleration, then forces, then
+//! (optionally) the self-checks.
+//!
+//! The knee's force on the calf is f_knee = m a_O − m g − f_e (inertial a_O, the exoskeleton's
+//! force f_e at the calf pin B), resolved along e_r and e_θ; τ_a, its moment about Ci (flexion
+//! positive), is τ_a = J_O(θ̈ − ψ̈) + r f_θ − ((B − O) × f_e)·k with k = e_r × e_θ. With the
+//! thigh at rest and B = O this is Eq. 6 term by term.
 
 use nalgebra::Vector2;
 
-use crate::exoskeleton::{Dyad, DyadMotion, DyadPosition, PinForces, Singular};
+use crate::exoskeleton::{Dyad, DyadMotion, DyadPosition, PinForces, Singular, Unreachable, cross};
+use crate::frame::Thigh;
 use crate::knee::{KneeModel, KneeState};
 use crate::trajectory::Motion;
 
@@ -14,8 +21,10 @@ pub struct Calf {
     pub mass: f64,
     /// J_O [kg·m²].
     pub j_o: f64,
-    /// g [m/s²], acting along −y.
+    /// g [m/s²], acting along −y of the world frame.
     pub gravity: f64,
+    /// The hip in the femur frame, H_F = (−L_thigh, 0) [m].
+    pub hip: Vector2<f64>,
 }
 
 /// The knee's internal loads on the calf, in the calf's polar frame.
@@ -39,48 +48,97 @@ pub const LOAD_COMPONENTS: [(&str, &str, LoadGet); 3] = [
     ("tau_a", "N·m", |l| l.tau_a),
 ];
 
-impl Calf {
-    /// J = J_O + m r² (about Ci).
-    pub fn inertia_about_ci(&self, r: f64) -> f64 {
-        self.j_o + self.mass * r * r
-    }
+/// The calf's inertial motion at one sample (F's axes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CalfMotion {
+    /// The thigh's share of O's acceleration ([`Thigh::frame_acceleration`]).
+    pub frame_a: Vector2<f64>,
+    /// O's inertial velocity and acceleration.
+    pub v: Vector2<f64>,
+    pub a: Vector2<f64>,
+    /// The calf's weight m g.
+    pub weight: Vector2<f64>,
+    /// The calf's angular velocity and acceleration about k (flexion positive): θ̇ − ψ̇, θ̈ − ψ̈.
+    pub omega: f64,
+    pub alpha: f64,
+}
 
-    /// Eq. 6 solved for the knee loads, with the external force f_e at O (τ_e = r f_eθ):
-    /// f_r = m(r̈ − rθ̇²) − mg sinθ − f_er;  f_θ = m(2ṙθ̇ + rθ̈) − mg cosθ − f_eθ;
-    /// τ_a = Jθ̈ + 2mrṙθ̇ − rmg cosθ − τ_e (the paper prints 2mrθ̇; d(Jθ̇)/dt gives 2mrṙθ̇).
-    pub fn loads(&self, m: &Motion, k: &KneeState, f_e: Vector2<f64>) -> CalfLoads {
-        // sin θ = −e_r·y, cos θ = e_r·x (MODEL.md §1).
-        let (s, c) = (-k.e_r.y, k.e_r.x);
-        let (f_er, f_et) = (f_e.dot(&k.e_r), f_e.dot(&k.e_theta));
-        let mg = self.mass * self.gravity;
-        CalfLoads {
-            f_r: self.mass * (k.r_ddot - k.r * m.omega * m.omega) - mg * s - f_er,
-            f_theta: self.mass * (2.0 * k.r_dot * m.omega + k.r * m.alpha) - mg * c - f_et,
-            tau_a: self.inertia_about_ci(k.r) * m.alpha + 2.0 * self.mass * k.r * k.r_dot * m.omega
-                - k.r * mg * c
-                - k.r * f_et,
+impl Calf {
+    /// The calf's inertial motion from the knee state and the thigh.
+    pub fn motion(&self, m: &Motion, k: &KneeState, thigh: &Thigh) -> CalfMotion {
+        let frame_a = thigh.frame_acceleration(k.o, k.v);
+        CalfMotion {
+            frame_a,
+            v: thigh.velocity(k.o, k.v),
+            a: k.a + frame_a,
+            weight: thigh.weight(self.mass * self.gravity),
+            omega: m.omega - m.psi_dot,
+            alpha: m.alpha - m.psi_ddot,
         }
     }
 
-    /// Kinetic energy ½m|v|² + ½J_Oθ̇² [J].
-    pub fn kinetic_energy(&self, m: &Motion, k: &KneeState) -> f64 {
-        0.5 * (self.mass * k.v.norm_squared() + self.j_o * m.omega * m.omega)
+    /// The knee's loads on the calf with the exoskeleton's force f_e at B:
+    /// f_r = m(r̈ − rθ̇² + a_frame·e_r) − m g·e_r − f_e·e_r,
+    /// f_θ = m(2ṙθ̇ + rθ̈ + a_frame·e_θ) − m g·e_θ − f_e·e_θ (Eq. 6a–b with the thigh's share),
+    /// τ_a = J_O(θ̈ − ψ̈) + r f_θ − ((B − O) × f_e)·k (Eq. 6c; the paper prints 2mrθ̇ where
+    /// d(Jθ̇)/dt gives 2mrṙθ̇).
+    pub fn loads(
+        &self,
+        m: &Motion,
+        k: &KneeState,
+        cm: &CalfMotion,
+        f_e: Vector2<f64>,
+        b_minus_o: Vector2<f64>,
+    ) -> CalfLoads {
+        let (f_er, f_et) = (f_e.dot(&k.e_r), f_e.dot(&k.e_theta));
+        let f_r = self.mass * ((k.r_ddot - k.r * m.omega * m.omega) + cm.frame_a.dot(&k.e_r))
+            - cm.weight.dot(&k.e_r)
+            - f_er;
+        let f_theta = self.mass
+            * ((2.0 * k.r_dot * m.omega + k.r * m.alpha) + cm.frame_a.dot(&k.e_theta))
+            - cm.weight.dot(&k.e_theta)
+            - f_et;
+        // k = e_r × e_θ = −z in F: ((B − O) × f_e)·k = −cross(B − O, f_e).
+        let moment_e = -cross(b_minus_o, f_e);
+        CalfLoads {
+            f_r,
+            f_theta,
+            tau_a: self.j_o * cm.alpha + k.r * f_theta - moment_e,
+        }
+    }
+
+    /// Kinetic energy ½m|v_O|² + ½J_O(θ̇ − ψ̇)² [J].
+    pub fn kinetic_energy(&self, cm: &CalfMotion) -> f64 {
+        0.5 * (self.mass * cm.v.norm_squared() + self.j_o * cm.omega * cm.omega)
     }
 
     /// d/dt of the kinetic energy from the accelerations [W].
-    pub fn kinetic_power(&self, m: &Motion, k: &KneeState) -> f64 {
-        self.mass * k.v.dot(&k.a) + self.j_o * m.omega * m.alpha
+    pub fn kinetic_power(&self, cm: &CalfMotion) -> f64 {
+        self.mass * cm.v.dot(&cm.a) + self.j_o * cm.omega * cm.alpha
     }
 
     /// Power of gravity on the calf [W].
-    pub fn gravity_power(&self, k: &KneeState) -> f64 {
-        -self.mass * self.gravity * k.v.y
+    pub fn gravity_power(&self, cm: &CalfMotion) -> f64 {
+        cm.weight.dot(&cm.v)
     }
 }
 
-/// Power of the knee loads on the calf, f_r ṙ + τ_a θ̇ [W] (τ_a includes f_θ's moment).
-pub fn knee_power(l: &CalfLoads, m: &Motion, k: &KneeState) -> f64 {
-    l.f_r * k.r_dot + l.tau_a * m.omega
+/// Power of the knee loads on the calf: the force at O and the couple about O,
+/// τ_a − r f_θ, on the calf's rotation: f_knee·v_O + (τ_a − r f_θ)(θ̇ − ψ̇) [W]
+/// (= f_r ṙ + τ_a θ̇ with the thigh at rest).
+pub fn knee_power(l: &CalfLoads, k: &KneeState, cm: &CalfMotion) -> f64 {
+    let f = l.f_r * k.e_r + l.f_theta * k.e_theta;
+    f.dot(&cm.v) + (l.tau_a - k.r * l.f_theta) * cm.omega
+}
+
+/// The self-checks of one exoskeleton sample (MuJoCo's `mj_compareFwdInv` in spirit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SelfCheck {
+    /// Newton–Euler residual per link (upper, lower) with the solved forces [N].
+    pub residual: [f64; 2],
+    /// Power balance: knee + thigh-pin + gravity power − d/dt(kinetic energy of calf and
+    /// links) [W].
+    pub power_residual: f64,
 }
 
 /// Everything about the exoskeleton at one sample where it is not singular.
@@ -90,20 +148,19 @@ pub struct ExoLoads {
     pub forces: PinForces,
     /// 1-norm condition number of the (dimensionless) Newton–Euler system.
     pub condition: f64,
-    /// f_e, the lower link's force on the calf at O [N].
+    /// f_e, the lower link's force on the calf at B [N].
     pub f_e: Vector2<f64>,
     /// The knee loads with the exoskeleton.
     pub loads: CalfLoads,
-    /// Newton–Euler residual per link (upper, lower) with the solved forces [N].
-    pub residual: [f64; 2],
-    /// Power balance: knee + gravity power − d/dt(kinetic energy of calf and links) [W].
-    pub power_residual: f64,
+    /// The self-checks (None when the run skips them).
+    pub check: Option<SelfCheck>,
 }
 
 /// One knee model at one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CaseSample {
     pub knee: KneeState,
+    pub calf: CalfMotion,
     /// Knee loads without the exoskeleton.
     pub no_exo: CalfLoads,
     /// The dyad's posture (always defined on a reachable trajectory).
@@ -112,26 +169,32 @@ pub struct CaseSample {
     pub exo: Result<ExoLoads, Singular>,
 }
 
-/// Runs the stages for one knee at one instant; `k_near` picks the assembly branch.
+/// Runs the stages for one knee at one instant; `k_near` picks the assembly branch, `checks`
+/// adds the self-checks.
 pub fn inverse_dynamics(
     calf: &Calf,
     knee: &impl KneeModel,
     dyad: &Dyad,
     m: &Motion,
     k_near: Vector2<f64>,
-) -> Result<CaseSample, crate::exoskeleton::Unreachable> {
-    // Position and velocity/acceleration of O (Eq. 3–4).
+    checks: bool,
+) -> Result<CaseSample, Unreachable> {
+    // Position and velocity/acceleration of O relative to F (Eq. 3–4), then inertial.
     let ks = knee.state(m);
-    // Loads without the exoskeleton (Eq. 6 with f_e = 0).
-    let no_exo = calf.loads(m, &ks, Vector2::zeros());
-    // Position stage of the dyad: loop closure.
-    let pos = dyad.assemble(ks.o, k_near)?;
+    let thigh = Thigh::new(m.psi, m.psi_dot, m.psi_ddot, calf.hip);
+    let cm = calf.motion(m, &ks, &thigh);
+    // Loads without the exoskeleton (f_e = 0).
+    let no_exo = calf.loads(m, &ks, &cm, Vector2::zeros(), Vector2::zeros());
+    // Position stage of the dyad: the calf pin, then the loop closure.
+    let (b, v_b, a_b) = dyad.calf_pin(ks.o, ks.v, ks.a, ks.e_r, ks.e_theta, m.omega, m.alpha);
+    let pos = dyad.assemble(b, k_near)?;
     // Velocity and acceleration stages, then pin forces and the knee loads with f_e.
     let exo = dyad
-        .motion(&pos, ks.v, ks.a)
-        .and_then(|mo| exo_loads(calf, dyad, m, &ks, &pos, mo));
+        .motion(&pos, v_b, a_b, &thigh)
+        .and_then(|mo| exo_loads(calf, dyad, m, &ks, &cm, &pos, mo, &thigh, checks));
     Ok(CaseSample {
         knee: ks,
+        calf: cm,
         no_exo,
         dyad: pos,
         exo,
@@ -139,26 +202,37 @@ pub fn inverse_dynamics(
 }
 
 /// Force stage and self-checks for the exoskeleton case.
+#[allow(clippy::too_many_arguments)]
 fn exo_loads(
     calf: &Calf,
     dyad: &Dyad,
     m: &Motion,
     ks: &KneeState,
+    cm: &CalfMotion,
     pos: &DyadPosition,
     mo: DyadMotion,
+    thigh: &Thigh,
+    checks: bool,
 ) -> Result<ExoLoads, Singular> {
-    let (forces, condition) = dyad.pin_forces(pos, &mo, ks.o)?;
-    let f_e = -forces.f_o;
-    let loads = calf.loads(m, ks, f_e);
-    let power_in = knee_power(&loads, m, ks) + calf.gravity_power(ks) + dyad.gravity_power(&mo);
-    let power_residual = power_in - calf.kinetic_power(m, ks) - dyad.kinetic_power(&mo);
+    let (forces, condition) = dyad.pin_forces(pos, &mo, thigh)?;
+    let f_e = -forces.f_b;
+    let loads = calf.loads(m, ks, cm, f_e, pos.b - ks.o);
+    let check = checks.then(|| {
+        let power_in = knee_power(&loads, ks, cm)
+            + forces.f_a.dot(&mo.v_a)
+            + calf.gravity_power(cm)
+            + dyad.gravity_power(&mo, thigh);
+        SelfCheck {
+            residual: dyad.residuals(pos, &mo, &forces, thigh),
+            power_residual: power_in - calf.kinetic_power(cm) - dyad.kinetic_power(&mo),
+        }
+    });
     Ok(ExoLoads {
         motion: mo,
         forces,
         condition,
         f_e,
         loads,
-        residual: dyad.residuals(pos, &mo, ks.o, &forces),
-        power_residual,
+        check,
     })
 }

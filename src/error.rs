@@ -22,6 +22,12 @@ pub enum InputError {
         suggestion: Option<String>,
     },
 
+    #[error("`{key}` was replaced: set {instead}")]
+    Renamed { key: String, instead: String },
+
+    #[error(transparent)]
+    Motion(#[from] crate::motion::MotionError),
+
     #[error("{field} = {value} is not valid: allowed {allowed}")]
     BadValue {
         field: String,
@@ -44,9 +50,10 @@ pub enum InputError {
     NotNumeric { field: String },
 
     #[error(
-        "the exoskeleton cannot reach the calf at {posture}: |AO| = {ao_m:.6} m but the links \
+        "the exoskeleton cannot reach the calf pin B at {posture}: |AB| = {ao_m:.6} m but the links \
          (L1 = {l1_m:.6} m, L2 = {l2_m:.6} m) reach only {min_m:.6} to {max_m:.6} m; change \
-         exo.upper_link_length_m, exo.theta_align_deg or the knee's r(θ)"
+         exo.anchor_x_m, exo.anchor_y_m, exo.knee_offset_*, exo.calf_pin_*, exo.theta_align_deg \
+         or the knee's r(θ)"
     )]
     Unreachable {
         posture: String,
@@ -105,7 +112,7 @@ impl InputError {
     /// The keys this error names (empty where it names none).
     pub fn keys(&self) -> Vec<&str> {
         match self {
-            Self::UnknownKey { key, .. } => vec![key],
+            Self::UnknownKey { key, .. } | Self::Renamed { key, .. } => vec![key],
             Self::BadValue { field, .. }
             | Self::OutOfRange { field, .. }
             | Self::NotNumeric { field } => vec![field],

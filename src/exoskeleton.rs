@@ -1,10 +1,14 @@
-//! The exoskeleton dyad (MODEL.md §6): upper link pinned to the thigh at A and to the lower
-//! link at the exoskeleton knee K; lower link pinned to the calf at O. With the calf's motion
-//! prescribed, the loop A–K–O closes and fixes both links; Newton–Euler for the two links is a
-//! 6×6 linear system in the pin forces. SI units, flexion frame.
+//! The exoskeleton dyad (MODEL.md §6; MOTION.md §2): the upper link is pinned to the thigh at A
+//! and to the lower link at the exoskeleton knee K; the lower link runs from K through the calf
+//! pin B, fixed on the calf at B = O + u e_r + w e_θ. With the calf's motion prescribed, the loop
+//! A–K–B closes and fixes both links. Positions and rates are in the femur frame F;
+//! Newton–Euler uses inertial accelerations ([`crate::frame::Thigh`]). The two links' moment
+//! equations about A and B leave a 2×2 system in the knee pin force; the 6×6 system it comes
+//! from is kept for its condition number, computed here in closed form from the same structure.
 
-use nalgebra::{Matrix2, Matrix6, Vector2, Vector6};
+use nalgebra::{Matrix2, Vector2};
 
+use crate::frame::Thigh;
 pub use crate::planar::{cross, perp};
 
 /// A uniform bar: mass ηL, centroidal inertia mL²/12.
@@ -29,72 +33,96 @@ impl Bar {
 /// Which of the two loop-closure solutions K takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Assembly {
-    /// The intersection nearest K at the previous sample, from K = Ci at the fitting (MODEL.md).
+    /// The intersection nearest K at the previous sample, from K at its fitted place at θ_align
+    /// (MODEL.md).
     #[default]
     Continuity,
-    /// The intersection nearest Ci at every sample (an alternative reading; switches branch where
-    /// the dyad goes straight).
+    /// The intersection nearest the fitted K (Ci plus the misalignment) at every sample (an
+    /// alternative reading; switches branch where the dyad goes straight).
     NearestCi,
 }
 
-/// The dyad's geometry and inertia.
+/// The dyad's geometry and inertia, fitted at θ_align (femur frame, m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dyad {
-    /// Thigh pin A = (−L₁, 0).
+    /// Thigh pin A.
     pub a: Vector2<f64>,
-    /// |AK| = L₁ (the upper bar, A to K).
+    /// K at the fitting: Ci + (k_x, k_y).
+    pub k_fit: Vector2<f64>,
+    /// Calf pin B = O + u e_r + w e_θ: (u, w).
+    pub pin: Vector2<f64>,
+    /// |AK| = L₁ = |K_fit − A| (the upper bar, A to K).
     pub l1: f64,
-    /// |KO| = L₂ = r(θ_align).
+    /// |KB| = L₂ = |B_fit − K_fit|.
     pub l2: f64,
     pub upper: Bar,
-    /// Runs from K through O.
+    /// Runs from K through B.
     pub lower: Bar,
     /// η, the links' mass-to-length ratio [kg/m].
     pub eta: f64,
-    pub gravity: Vector2<f64>,
+    /// g [m/s²] (along −y of the world frame).
+    pub gravity: f64,
     pub assembly: Assembly,
     /// Condition number above which the Newton–Euler system counts as singular.
     pub singular_condition: f64,
 }
 
-/// The loop closure A + L₁u₁ + L₂u₂ = O at one posture.
+/// The loop closure A + L₁u₁ + L₂u₂ = B at one posture.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DyadPosition {
     pub k: Vector2<f64>,
+    /// The calf pin B.
+    pub b: Vector2<f64>,
     /// Unit vector A → K.
     pub u1: Vector2<f64>,
-    /// Unit vector K → O.
+    /// Unit vector K → B.
     pub u2: Vector2<f64>,
     /// Signed angle from u₁ to u₂ [rad]; 0 when the dyad is straight.
     pub bend: f64,
-    /// The free end of the lower link, which runs from K through O [m].
+    /// The free end of the lower link, which runs from K through B [m].
     pub lower_end: Vector2<f64>,
 }
 
-/// Link angular velocities and accelerations (counter-clockwise positive) and centroid motion.
+/// The links' motion: rates relative to F from the loop closure, and the inertial quantities
+/// Newton–Euler needs (F's axes). Angles count counter-clockwise.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DyadMotion {
+    /// Link angular velocities and accelerations relative to F [rad/s, rad/s²].
     pub w1: f64,
     pub w2: f64,
     pub dw1: f64,
     pub dw2: f64,
+    /// K's velocity and acceleration relative to F.
     pub v_k: Vector2<f64>,
     pub a_k: Vector2<f64>,
+    /// Centroids and their velocities and accelerations relative to F.
     pub c1: Vector2<f64>,
     pub c2: Vector2<f64>,
+    pub v_c1_rel: Vector2<f64>,
+    pub v_c2_rel: Vector2<f64>,
+    pub a_c1_rel: Vector2<f64>,
+    pub a_c2_rel: Vector2<f64>,
+    /// Inertial velocities and accelerations of the centroids, and the links' inertial angular
+    /// velocities (β̇ + ωᵢ) and accelerations (β̈ + ω̇ᵢ).
     pub v_c1: Vector2<f64>,
     pub v_c2: Vector2<f64>,
     pub a_c1: Vector2<f64>,
     pub a_c2: Vector2<f64>,
+    pub omega1: f64,
+    pub omega2: f64,
+    pub domega1: f64,
+    pub domega2: f64,
+    /// Inertial velocity of the thigh pin A (moves with the thigh).
+    pub v_a: Vector2<f64>,
 }
 
 /// Pin forces: on the upper link at A (from the thigh) and at K (from the lower link), and on
-/// the lower link at O (from the calf). The exoskeleton's force on the calf is f_e = −f_o.
+/// the lower link at B (from the calf). The exoskeleton's force on the calf is f_e = −f_b.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PinForces {
     pub f_a: Vector2<f64>,
     pub f_k: Vector2<f64>,
-    pub f_o: Vector2<f64>,
+    pub f_b: Vector2<f64>,
 }
 
 /// A posture the dyad cannot reach.
@@ -115,15 +143,36 @@ pub enum Singular {
 }
 
 impl Dyad {
-    /// Position stage: K from |AK| = L₁, |KO| = L₂, the intersection nearest `near`.
-    pub fn assemble(
+    /// The calf pin B = O + u e_r + w e_θ, with its velocity and acceleration relative to F
+    /// (the calf turns by −θ̇: d(u e_r + w e_θ)/dt = θ̇(u e_θ − w e_r)).
+    pub fn calf_pin(
         &self,
         o: Vector2<f64>,
+        v_o: Vector2<f64>,
+        a_o: Vector2<f64>,
+        e_r: Vector2<f64>,
+        e_theta: Vector2<f64>,
+        omega: f64,
+        alpha: f64,
+    ) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+        let (u, w) = (self.pin.x, self.pin.y);
+        if u == 0.0 && w == 0.0 {
+            return (o, v_o, a_o);
+        }
+        let d = u * e_r + w * e_theta;
+        let t = u * e_theta - w * e_r;
+        (o + d, v_o + omega * t, a_o + alpha * t - omega * omega * d)
+    }
+
+    /// Position stage: K from |AK| = L₁, |KB| = L₂, the intersection nearest `near`.
+    pub fn assemble(
+        &self,
+        b: Vector2<f64>,
         near: Vector2<f64>,
     ) -> Result<DyadPosition, Unreachable> {
         let (l1, l2) = (self.l1, self.l2);
-        let d = o - self.a;
-        let (dist, min, max) = self.reach(o)?;
+        let d = b - self.a;
+        let (dist, min, max) = self.reach(b)?;
         // Triangle height from Heron's factors, 4D²h² = (max−D)(max+D)(D−min)(D+min): accurate
         // near the straight (tangent) posture where max − D is tiny.
         let h2 = (max - dist).max(0.0) * (max + dist) * (dist - min).max(0.0) * (dist + min);
@@ -138,13 +187,22 @@ impl Dyad {
         } else {
             k2
         };
-        Ok(self.position_from_knee(o, k))
+        let u1 = (k - self.a) / l1;
+        let u2 = (b - k) / l2;
+        Ok(DyadPosition {
+            k,
+            b,
+            u1,
+            u2,
+            bend: cross(u1, u2).atan2(u1.dot(&u2)),
+            lower_end: k + self.lower.length * u2,
+        })
     }
 
-    /// |AO| and the reachable range [|L₁ − L₂|, L₁ + L₂] (with a 10⁻¹² relative tolerance for
-    /// the straight posture), or why O cannot be reached.
-    pub fn reach(&self, o: Vector2<f64>) -> Result<(f64, f64, f64), Unreachable> {
-        let dist = (o - self.a).norm();
+    /// |AB| and the reachable range [|L₁ − L₂|, L₁ + L₂] (with a 10⁻¹² relative tolerance for
+    /// the straight posture), or why B cannot be reached.
+    pub fn reach(&self, b: Vector2<f64>) -> Result<(f64, f64, f64), Unreachable> {
+        let dist = (b - self.a).norm();
         let (min, max) = ((self.l1 - self.l2).abs(), self.l1 + self.l2);
         let tol = 1e-12 * max;
         if dist > max + tol || dist < min - tol || dist == 0.0 {
@@ -153,32 +211,21 @@ impl Dyad {
         Ok((dist, min, max))
     }
 
-    /// Unit vectors and bend for a given K.
-    fn position_from_knee(&self, o: Vector2<f64>, k: Vector2<f64>) -> DyadPosition {
-        let u1 = (k - self.a) / self.l1;
-        let u2 = (o - k) / self.l2;
-        DyadPosition {
-            k,
-            u1,
-            u2,
-            bend: cross(u1, u2).atan2(u1.dot(&u2)),
-            lower_end: k + self.lower.length * u2,
-        }
-    }
-
-    /// The loop-closure Jacobian [L₁ J u₁, L₂ J u₂] (maps link rates to v_O).
+    /// The loop-closure Jacobian [L₁ J u₁, L₂ J u₂] (maps link rates to v_B).
     fn jacobian(&self, p: &DyadPosition) -> Matrix2<f64> {
         let (c1, c2) = (self.l1 * perp(p.u1), self.l2 * perp(p.u2));
         Matrix2::new(c1.x, c2.x, c1.y, c2.y)
     }
 
-    /// Velocity and acceleration stages: solve J [ω₁ ω₂]ᵀ = v_O and
-    /// J [ω̇₁ ω̇₂]ᵀ = a_O + L₁ω₁²u₁ + L₂ω₂²u₂, then the centroids' motion.
+    /// Velocity and acceleration stages: solve J [ω₁ ω₂]ᵀ = v_B and
+    /// J [ω̇₁ ω̇₂]ᵀ = a_B + L₁ω₁²u₁ + L₂ω₂²u₂ (relative to F), then the centroids' motion, and
+    /// the inertial quantities with the thigh's motion.
     pub fn motion(
         &self,
         p: &DyadPosition,
-        v_o: Vector2<f64>,
-        a_o: Vector2<f64>,
+        v_b: Vector2<f64>,
+        a_b: Vector2<f64>,
+        thigh: &Thigh,
     ) -> Result<DyadMotion, Singular> {
         let jac = self.jacobian(p);
         let det = jac.determinant();
@@ -186,14 +233,20 @@ impl Dyad {
             return Err(Singular::Straight);
         }
         let inv = jac.try_inverse().ok_or(Singular::Straight)?;
-        let w = inv * v_o;
+        let w = inv * v_b;
         let (w1, w2) = (w.x, w.y);
-        let rhs = a_o + self.l1 * w1 * w1 * p.u1 + self.l2 * w2 * w2 * p.u2;
+        let rhs = a_b + self.l1 * w1 * w1 * p.u1 + self.l2 * w2 * w2 * p.u2;
         let dw = inv * rhs;
         let (dw1, dw2) = (dw.x, dw.y);
-        let v_k = self.l1 * w1 * perp(p.u1);
-        let a_k = self.l1 * (dw1 * perp(p.u1) - w1 * w1 * p.u1);
+        let (j1, j2) = (perp(p.u1), perp(p.u2));
+        let v_k = self.l1 * w1 * j1;
+        let a_k = self.l1 * (dw1 * j1 - w1 * w1 * p.u1);
         let (h1, h2) = (0.5 * self.upper.length, 0.5 * self.lower.length);
+        let (c1, c2) = (self.a + h1 * p.u1, p.k + h2 * p.u2);
+        let v_c1_rel = h1 * w1 * j1;
+        let v_c2_rel = v_k + h2 * w2 * j2;
+        let a_c1_rel = h1 * (dw1 * j1 - w1 * w1 * p.u1);
+        let a_c2_rel = a_k + h2 * (dw2 * j2 - w2 * w2 * p.u2);
         Ok(DyadMotion {
             w1,
             w2,
@@ -201,124 +254,149 @@ impl Dyad {
             dw2,
             v_k,
             a_k,
-            c1: self.a + h1 * p.u1,
-            c2: p.k + h2 * p.u2,
-            v_c1: h1 * w1 * perp(p.u1),
-            v_c2: v_k + h2 * w2 * perp(p.u2),
-            a_c1: h1 * (dw1 * perp(p.u1) - w1 * w1 * p.u1),
-            a_c2: a_k + h2 * (dw2 * perp(p.u2) - w2 * w2 * p.u2),
+            c1,
+            c2,
+            v_c1_rel,
+            v_c2_rel,
+            a_c1_rel,
+            a_c2_rel,
+            v_c1: thigh.velocity(c1, v_c1_rel),
+            v_c2: thigh.velocity(c2, v_c2_rel),
+            a_c1: thigh.acceleration(c1, v_c1_rel, a_c1_rel),
+            a_c2: thigh.acceleration(c2, v_c2_rel, a_c2_rel),
+            omega1: thigh.beta_dot + w1,
+            omega2: thigh.beta_dot + w2,
+            domega1: thigh.beta_ddot + dw1,
+            domega2: thigh.beta_ddot + dw2,
+            v_a: thigh.velocity(self.a, Vector2::zeros()),
         })
     }
 
-    /// The Newton–Euler system M x = b for x = (f_a, f_k, f_o), moment rows divided by L₁ so
-    /// that M is dimensionless: upper link F_A + F_K = m₁(a₁ − g), (A−c₁)×F_A + (K−c₁)×F_K = I₁ω̇₁;
-    /// lower link −F_K + F_O = m₂(a₂ − g), −(K−c₂)×F_K + (O−c₂)×F_O = I₂ω̇₂.
-    pub fn newton_euler_system(
-        &self,
-        p: &DyadPosition,
-        m: &DyadMotion,
-        o: Vector2<f64>,
-    ) -> (Matrix6<f64>, Vector6<f64>) {
-        let s = 1.0 / self.l1;
-        let moment = |r: Vector2<f64>| [-r.y * s, r.x * s];
-        let (ra, rk1) = (moment(self.a - m.c1), moment(p.k - m.c1));
-        let (rk2, ro) = (moment(p.k - m.c2), moment(o - m.c2));
-        #[rustfmt::skip]
-        let mat = Matrix6::new(
-            1.0,   0.0,   1.0,     0.0,     0.0,   0.0,
-            0.0,   1.0,   0.0,     1.0,     0.0,   0.0,
-            ra[0], ra[1], rk1[0],  rk1[1],  0.0,   0.0,
-            0.0,   0.0,   -1.0,    0.0,     1.0,   0.0,
-            0.0,   0.0,   0.0,     -1.0,    0.0,   1.0,
-            0.0,   0.0,   -rk2[0], -rk2[1], ro[0], ro[1],
-        );
-        let r1 = self.upper.mass * (m.a_c1 - self.gravity);
-        let r2 = self.lower.mass * (m.a_c2 - self.gravity);
-        let rhs = Vector6::new(
-            r1.x,
-            r1.y,
-            self.upper.inertia * m.dw1 * s,
-            r2.x,
-            r2.y,
-            self.lower.inertia * m.dw2 * s,
-        );
-        (mat, rhs)
-    }
-
-    /// Inverse-dynamics stage: pin forces from the 6×6 system (LU), with its 1-norm condition
-    /// number ‖M‖₁‖M⁻¹‖₁.
+    /// Inverse-dynamics stage: the pin forces from Newton–Euler of both links, reduced by the
+    /// structure of the problem. With R₁ = m₁(a₁ − g), R₂ = m₂(a₂ − g):
+    /// the upper link's moments about A give (K − A) × F_K = I₁Ω̇₁ + (c₁ − A) × R₁, the lower
+    /// link's about B give (B − K) × F_K = I₂Ω̇₂ + (c₂ − B) × R₂ (a 2×2 system in F_K), then
+    /// F_A = R₁ − F_K and F_B = R₂ + F_K. Also returns the 1-norm condition number of the
+    /// equivalent 6×6 system ([`Dyad::condition`]).
     pub fn pin_forces(
         &self,
         p: &DyadPosition,
         m: &DyadMotion,
-        o: Vector2<f64>,
+        thigh: &Thigh,
     ) -> Result<(PinForces, f64), Singular> {
-        let (mat, rhs) = self.newton_euler_system(p, m, o);
-        let inv = mat
-            .lu()
-            .try_inverse()
-            .ok_or(Singular::IllConditioned(None))?;
-        let cond = one_norm(&mat) * one_norm(&inv);
-        if cond.is_nan() || cond > self.singular_condition {
+        let (ka, bk) = (p.k - self.a, p.b - p.k);
+        let det = cross(ka, bk);
+        let cond = self.condition(p, m);
+        if det == 0.0 || cond.is_nan() || cond > self.singular_condition {
             return Err(Singular::IllConditioned(cond.is_finite().then_some(cond)));
         }
-        let x = inv * rhs;
+        let r1 = self.upper.mass * m.a_c1 - thigh.weight(self.upper.mass * self.gravity);
+        let r2 = self.lower.mass * m.a_c2 - thigh.weight(self.lower.mass * self.gravity);
+        let b1 = self.upper.inertia * m.domega1 + cross(m.c1 - self.a, r1);
+        let b2 = self.lower.inertia * m.domega2 + cross(m.c2 - p.b, r2);
+        let f_k = Vector2::new((bk.x * b1 - ka.x * b2) / det, (bk.y * b1 - ka.y * b2) / det);
         Ok((
             PinForces {
-                f_a: Vector2::new(x[0], x[1]),
-                f_k: Vector2::new(x[2], x[3]),
-                f_o: Vector2::new(x[4], x[5]),
+                f_a: r1 - f_k,
+                f_k,
+                f_b: r2 + f_k,
             },
             cond,
         ))
     }
 
+    /// The 1-norm condition number ‖M‖₁‖M⁻¹‖₁ of the 6×6 Newton–Euler system M x = b in
+    /// x = (F_A, F_K, F_B), with force rows and moment rows (about the centroids) divided by L₁
+    /// so that M is dimensionless. M⁻¹ has a closed form from the reduction in
+    /// [`Dyad::pin_forces`]: its columns are the forces for unit right-hand sides. Infinite
+    /// where the dyad is straight; blows up like 1/|sin bend|.
+    pub fn condition(&self, p: &DyadPosition, m: &DyadMotion) -> f64 {
+        let s = 1.0 / self.l1;
+        let (ra, rk1) = (self.a - m.c1, p.k - m.c1);
+        let (rk2, ro) = (p.k - m.c2, p.b - m.c2);
+        let norm_m = [
+            1.0 + s * ra.y.abs(),
+            1.0 + s * ra.x.abs(),
+            2.0 + s * (rk1.y.abs() + rk2.y.abs()),
+            2.0 + s * (rk1.x.abs() + rk2.x.abs()),
+            1.0 + s * ro.y.abs(),
+            1.0 + s * ro.x.abs(),
+        ]
+        .into_iter()
+        .fold(0.0, f64::max);
+        let (ka, bk) = (p.k - self.a, p.b - p.k);
+        let det = cross(ka, bk);
+        // N⁻¹ = [[B−K, −(K−A)]]/det: its columns n0, n1.
+        let (n0, n1) = (bk / det, -ka / det);
+        let l1 = 1.0 / s;
+        let abs1 = |v: Vector2<f64>| v.x.abs() + v.y.abs();
+        // Column of M⁻¹ for a unit force on link 1 along x (q₁ = ra.y), along y (q₁ = −ra.x),
+        // a unit scaled moment (q₁ = L₁), and the same for link 2 with n1 and ro.
+        let col = |fk: Vector2<f64>, unit: Vector2<f64>, upper: bool| {
+            let (fa, fb) = if upper {
+                (unit - fk, fk)
+            } else {
+                (-fk, unit + fk)
+            };
+            abs1(fa) + abs1(fk) + abs1(fb)
+        };
+        let (ex, ey, zero) = (Vector2::x(), Vector2::y(), Vector2::zeros());
+        let norm_inv = [
+            col(ra.y * n0, ex, true),
+            col(-ra.x * n0, ey, true),
+            col(l1 * n0, zero, true),
+            col(ro.y * n1, ex, false),
+            col(-ro.x * n1, ey, false),
+            col(l1 * n1, zero, false),
+        ]
+        .into_iter()
+        .fold(0.0, f64::max);
+        norm_m * norm_inv
+    }
+
     /// Self-check: each link's Newton–Euler residual with the solved forces, evaluated from the
-    /// physical equations (not the matrix): |m a − ΣF − m g| + |I ω̇ − ΣM|/L₁ per link [N].
+    /// physical equations in inertial terms: |m a − ΣF − m g| + |I Ω̇ − ΣM|/L₁ per link [N]
+    /// (moments about the centroids).
     pub fn residuals(
         &self,
         p: &DyadPosition,
         m: &DyadMotion,
-        o: Vector2<f64>,
         f: &PinForces,
+        thigh: &Thigh,
     ) -> [f64; 2] {
-        let upper_force = self.upper.mass * m.a_c1 - f.f_a - f.f_k - self.upper.mass * self.gravity;
+        let w1 = thigh.weight(self.upper.mass * self.gravity);
+        let w2 = thigh.weight(self.lower.mass * self.gravity);
+        let upper_force = self.upper.mass * m.a_c1 - f.f_a - f.f_k - w1;
         let upper_moment =
-            self.upper.inertia * m.dw1 - cross(self.a - m.c1, f.f_a) - cross(p.k - m.c1, f.f_k);
-        let lower_force = self.lower.mass * m.a_c2 + f.f_k - f.f_o - self.lower.mass * self.gravity;
+            self.upper.inertia * m.domega1 - cross(self.a - m.c1, f.f_a) - cross(p.k - m.c1, f.f_k);
+        let lower_force = self.lower.mass * m.a_c2 + f.f_k - f.f_b - w2;
         let lower_moment =
-            self.lower.inertia * m.dw2 + cross(p.k - m.c2, f.f_k) - cross(o - m.c2, f.f_o);
+            self.lower.inertia * m.domega2 + cross(p.k - m.c2, f.f_k) - cross(p.b - m.c2, f.f_b);
         [
             upper_force.norm() + upper_moment.abs() / self.l1,
             lower_force.norm() + lower_moment.abs() / self.l1,
         ]
     }
 
-    /// Kinetic energy of both links [J].
+    /// Kinetic energy of both links (inertial) [J].
     pub fn kinetic_energy(&self, m: &DyadMotion) -> f64 {
         0.5 * (self.upper.mass * m.v_c1.norm_squared()
-            + self.upper.inertia * m.w1 * m.w1
+            + self.upper.inertia * m.omega1 * m.omega1
             + self.lower.mass * m.v_c2.norm_squared()
-            + self.lower.inertia * m.w2 * m.w2)
+            + self.lower.inertia * m.omega2 * m.omega2)
     }
 
     /// d/dt of the links' kinetic energy from the accelerations [W].
     pub fn kinetic_power(&self, m: &DyadMotion) -> f64 {
         self.upper.mass * m.v_c1.dot(&m.a_c1)
-            + self.upper.inertia * m.w1 * m.dw1
+            + self.upper.inertia * m.omega1 * m.domega1
             + self.lower.mass * m.v_c2.dot(&m.a_c2)
-            + self.lower.inertia * m.w2 * m.dw2
+            + self.lower.inertia * m.omega2 * m.domega2
     }
 
     /// Power of gravity on both links [W].
-    pub fn gravity_power(&self, m: &DyadMotion) -> f64 {
-        self.gravity
-            .dot(&(self.upper.mass * m.v_c1 + self.lower.mass * m.v_c2))
+    pub fn gravity_power(&self, m: &DyadMotion, thigh: &Thigh) -> f64 {
+        thigh.weight(self.upper.mass * self.gravity).dot(&m.v_c1)
+            + thigh.weight(self.lower.mass * self.gravity).dot(&m.v_c2)
     }
-}
-
-fn one_norm(m: &Matrix6<f64>) -> f64 {
-    m.column_iter()
-        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
-        .fold(0.0, f64::max)
 }

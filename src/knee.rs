@@ -407,6 +407,9 @@ mod tests {
             theta: 0.7,
             omega: 1.3,
             alpha: -2.0,
+            psi: std::f64::consts::FRAC_PI_2,
+            psi_dot: 0.0,
+            psi_ddot: 0.0,
         };
         let pj = PinJointKnee { r: 0.26 };
         let s = pj.state(&m);

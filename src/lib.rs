@@ -3,7 +3,8 @@
 //! and the internal knee loads with and without a rehabilitation exoskeleton — written to Rerun
 //! recordings.
 //!
-//! The modules follow the pipeline: [`params`] → [`model`] → [`trajectory`] → [`contact`] →
+//! The modules follow the pipeline: [`params`] → [`model`] → [`trajectory`] or [`motion`] →
+//! [`frame`] → [`contact`] →
 //! [`knee`] → [`exoskeleton`] → [`dynamics`] → [`run`] (the driver) → writers ([`csv`], and
 //! with the `recording` feature, on by default, `recording`). Everything but `recording`,
 //! `readback`, `app` and `cli` builds without Rerun (`cargo test --no-default-features`).
@@ -13,9 +14,11 @@ pub mod csv;
 pub mod dynamics;
 pub mod error;
 pub mod exoskeleton;
+pub mod frame;
 pub mod interrupt;
 pub mod knee;
 pub mod model;
+pub mod motion;
 pub mod output;
 pub mod params;
 pub mod planar;

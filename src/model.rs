@@ -12,7 +12,8 @@ use crate::knee::{
     BioJointKnee, Chebyshev, Knee, KneeCase, KneeModel, PerKnee, PinJointKnee, Polynomial,
     RFunction,
 };
-use crate::params::spec::fmt_num;
+use crate::motion::{MeasuredMotion, MotionSettings, MotionSource};
+use crate::params::spec::{MAX_SAMPLES, fmt_num};
 use crate::params::{Params, RSource};
 use crate::trajectory::{Motion, TimeGrid, TrapezoidalProfile};
 
@@ -80,7 +81,11 @@ impl ContactScenario {
             ratios: [0, 1, 2].map(|i| contact::roll_slide_ratios(&samples[i])),
             derived_r_mm: samples[2]
                 .iter()
-                .map(|s| m3.derived_radial(&s.state).expect("Model 3 has a calf centre").r)
+                .map(|s| {
+                    m3.derived_radial(&s.state)
+                        .expect("Model 3 has a calf centre")
+                        .r
+                })
                 .collect(),
             eq8_mm: self.thetas.iter().map(|t| self.eq8_mm.value(*t)).collect(),
             eq7_mm: self
@@ -119,11 +124,12 @@ pub struct RecordingSettings {
 #[derive(Debug, Clone)]
 pub struct Model {
     params: Params,
-    pub profile: TrapezoidalProfile,
+    /// θ(t), ψ(t): the trapezoid or a measured motion.
+    pub motion: MotionSource,
     pub grid: TimeGrid,
     pub calf: Calf,
     pub knees: PerKnee<Knee>,
-    /// Fitted dyad per knee (L₂ = that knee's r(θ_align)).
+    /// Fitted dyad per knee (L₂ = |B_fit − K_fit| with that knee's O at θ_align).
     pub dyads: PerKnee<Dyad>,
     /// θ_align [rad].
     pub theta_align: f64,
@@ -176,9 +182,77 @@ pub fn derived_r(condyle: &ContactModel, lo: f64, hi: f64) -> Result<RFunction, 
     )))
 }
 
-/// Model 3's contact kinematics must reach the trajectory's and the contact scenario's end
-/// angles: beyond some angle the sliding law stops the contact (κ_A + λκ_B → 0).
-fn check_condyle(condyle: &ContactModel, p: &Params) -> Result<(), InputError> {
+/// The smallest and largest θ of the motion on its grid [rad].
+fn theta_range(motion: &MotionSource, grid: &TimeGrid) -> (f64, f64) {
+    match motion {
+        MotionSource::Trapezoid(p) => (p.theta_start, p.theta_end),
+        MotionSource::Measured(_) => (0..grid.len())
+            .map(|i| motion.at(grid.time(i)).theta)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+                (a.min(t), b.max(t))
+            }),
+    }
+}
+
+/// The motion source of the parameters: the trapezoid, or the measured motion read from
+/// `motion.file` (reusing `reuse` if it is one).
+fn motion_source(
+    params: &Params,
+    reuse: Option<&MotionSource>,
+) -> Result<MotionSource, InputError> {
+    let m = &params.motion;
+    let Some(file) = &m.file else {
+        let t = &params.trajectory;
+        return Ok(MotionSource::Trapezoid(TrapezoidalProfile {
+            theta_start: t.theta_start_deg.to_radians(),
+            theta_end: t.theta_end_deg.to_radians(),
+            t_acc: t.t_acc_s,
+            t_cruise: t.t_cruise_s,
+            t_dec: t.t_dec_s,
+            psi: m.thigh_angle_deg.to_radians(),
+        }));
+    };
+    if let Some(r @ MotionSource::Measured(_)) = reuse {
+        return Ok(r.clone());
+    }
+    let settings = MotionSettings {
+        file: file.into(),
+        knee_column: m.knee_column.clone(),
+        thigh_columns: m.thigh_columns.clone(),
+        thigh_angle: m.thigh_angle_deg.to_radians(),
+        knee_sign: m.knee_sign,
+        angle_unit: m.angle_unit,
+        from: m.from_s,
+        to: m.to_s,
+        filter_order: m.filter_order as usize,
+        cutoff_hz: m.cutoff_hz,
+        grf: m
+            .grf_file
+            .as_ref()
+            .map(|f| (f.into(), m.grf_column.clone(), m.stance_threshold_n)),
+    };
+    let measured = MeasuredMotion::load(&settings).map_err(|e| match e {
+        crate::motion::MotionError::BadCutoff { cutoff_hz, fs_hz } => InputError::OutOfRange {
+            field: "motion.cutoff_hz".into(),
+            value: fmt_num(cutoff_hz),
+            allowed: format!(
+                "0 (no filtering) or below half of {file}'s sampling rate, {} Hz",
+                fmt_num(fs_hz / 2.0)
+            ),
+        },
+        other => InputError::Motion(other),
+    })?;
+    Ok(MotionSource::Measured(std::sync::Arc::new(measured)))
+}
+
+/// Model 3's contact kinematics must reach every angle of the motion and of the contact
+/// scenario: beyond some angle the sliding law stops the contact (κ_A + λκ_B → 0).
+fn check_condyle(
+    condyle: &ContactModel,
+    p: &Params,
+    motion: &MotionSource,
+    grid: &TimeGrid,
+) -> Result<(), InputError> {
     let s0 = condyle.initial_state();
     let (lambda, _) = condyle.law.lambda(0.0);
     let k0 = condyle.femur.curvature(s0.u_femur) + lambda * condyle.tibia.curvature(s0.u_tibia);
@@ -192,66 +266,173 @@ fn check_condyle(condyle: &ContactModel, p: &Params) -> Result<(), InputError> {
             ),
         });
     }
-    let ends = [
-        ("trajectory.theta_start_deg", p.trajectory.theta_start_deg),
-        ("trajectory.theta_end_deg", p.trajectory.theta_end_deg),
-        ("contact.theta_min_deg", p.contact.theta_min_deg),
-        ("contact.theta_max_deg", p.contact.theta_max_deg),
-    ];
-    for (field, deg) in ends {
+    let reach = |field: &str, deg: f64, what: String| {
         condyle
             .solve(&[deg.to_radians()])
+            .map(|_| ())
             .map_err(|e| InputError::OutOfRange {
                 field: field.to_owned(),
-                value: fmt_num(deg),
+                value: what,
                 allowed: format!(
                     "an angle Model 3's contact kinematics reach from 0° with contact.model3's \
-                 geometry and Eq. 7 sliding law ({e})"
+                     geometry and Eq. 7 sliding law ({e})"
                 ),
-            })?;
+            })
+    };
+    match motion {
+        MotionSource::Trapezoid(_) => {
+            reach(
+                "trajectory.theta_start_deg",
+                p.trajectory.theta_start_deg,
+                fmt_num(p.trajectory.theta_start_deg),
+            )?;
+            reach(
+                "trajectory.theta_end_deg",
+                p.trajectory.theta_end_deg,
+                fmt_num(p.trajectory.theta_end_deg),
+            )?;
+        }
+        MotionSource::Measured(m) => {
+            let (i_lo, i_hi) = (0..grid.len()).fold((0, 0), |(lo, hi), i| {
+                let th = |j: usize| motion.at(grid.time(j)).theta;
+                (
+                    if th(i) < th(lo) { i } else { lo },
+                    if th(i) > th(hi) { i } else { hi },
+                )
+            });
+            for i in [i_lo, i_hi] {
+                let at = motion.at(grid.time(i));
+                reach(
+                    "motion.file",
+                    at.theta.to_degrees(),
+                    format!(
+                        "{} (θ = {:.3}° at t = {:.4} s)",
+                        m.file().display(),
+                        at.theta.to_degrees(),
+                        at.t
+                    ),
+                )?;
+            }
+        }
     }
+    reach(
+        "contact.theta_min_deg",
+        p.contact.theta_min_deg,
+        fmt_num(p.contact.theta_min_deg),
+    )?;
+    reach(
+        "contact.theta_max_deg",
+        p.contact.theta_max_deg,
+        fmt_num(p.contact.theta_max_deg),
+    )?;
     Ok(())
 }
 
+/// θ_align must lie within the trapezoid's range (a measured motion: anywhere Model 3
+/// reaches, since the fitting moves the knee there quasi-statically).
+fn check_theta_align(
+    p: &Params,
+    motion: &MotionSource,
+    condyle: &ContactModel,
+    theta_align: f64,
+) -> Result<(), InputError> {
+    let deg = theta_align.to_degrees();
+    match motion {
+        MotionSource::Trapezoid(t) => {
+            let ok = theta_align >= t.theta_start - 1e-12 && theta_align <= t.theta_end + 1e-12;
+            if !ok {
+                return Err(InputError::OutOfRange {
+                    field: "exo.theta_align_deg".into(),
+                    value: fmt_num(deg),
+                    allowed: format!(
+                        "within the trajectory, trajectory.theta_start_deg = {} to \
+                         trajectory.theta_end_deg = {}",
+                        fmt_num(p.trajectory.theta_start_deg),
+                        fmt_num(p.trajectory.theta_end_deg)
+                    ),
+                });
+            }
+            Ok(())
+        }
+        MotionSource::Measured(_) => {
+            condyle
+                .solve(&[theta_align])
+                .map(|_| ())
+                .map_err(|e| InputError::OutOfRange {
+                    field: "exo.theta_align_deg".into(),
+                    value: fmt_num(deg),
+                    allowed: format!("an angle Model 3's contact kinematics reach ({e})"),
+                })
+        }
+    }
+}
+
 impl Model {
-    /// Validates the parameters and builds the model: SI units, the knees, the fitted dyads,
-    /// the contact models; then checks the geometry over the whole trajectory.
+    /// Validates the parameters and builds the model: the motion (reading and filtering a
+    /// motion file where one is given), SI units, the knees, the fitted dyads, the contact
+    /// models; then checks the geometry over the whole motion.
     pub fn new(params: Params) -> Result<Self, InputError> {
         params.validate()?;
-        let t = &params.trajectory;
-        let profile = TrapezoidalProfile {
-            theta_start: t.theta_start_deg.to_radians(),
-            theta_end: t.theta_end_deg.to_radians(),
-            t_acc: t.t_acc_s,
-            t_cruise: t.t_cruise_s,
-            t_dec: t.t_dec_s,
-        };
-        let grid = TimeGrid::new(profile.duration(), t.dt_s);
+        let motion = motion_source(&params, None)?;
+        Self::build(params, motion)
+    }
+
+    /// The same, reusing `other`'s measured motion when the motion keys are the same (for the
+    /// points of a sweep or an optimisation).
+    pub fn new_like(params: Params, other: &Model) -> Result<Self, InputError> {
+        params.validate()?;
+        let reuse = (params.motion == other.params.motion
+            && params.trajectory.dt_s == other.params.trajectory.dt_s)
+            .then_some(&other.motion);
+        let motion = motion_source(&params, reuse)?;
+        Self::build(params, motion)
+    }
+
+    fn build(params: Params, motion: MotionSource) -> Result<Self, InputError> {
+        let (t0, t1) = motion.span();
+        let dt = params.trajectory.dt_s;
+        let grid = TimeGrid::from(t0, t1 - t0, dt);
+        if grid.len() > MAX_SAMPLES {
+            return Err(InputError::Limit {
+                keys: vec![
+                    "trajectory.dt_s".into(),
+                    "motion.from_s".into(),
+                    "motion.to_s".into(),
+                ],
+                message: format!(
+                    "trajectory.dt_s = {} s over the motion's window {t0} to {t1} s gives {} \
+                     samples, more than the {MAX_SAMPLES} a run may have: use a larger dt_s or a \
+                     shorter window (motion.from_s, motion.to_s)",
+                    fmt_num(dt),
+                    grid.len()
+                ),
+            });
+        }
         let calf = Calf {
             mass: params.leg.lower_leg_mass_kg + params.leg.foot_mass_kg,
             j_o: params.leg.j_o_kg_m2,
             gravity: params.leg.gravity_m_s2,
+            hip: Vector2::new(-params.leg.thigh_length_m, 0.0),
         };
         let cp = &params.contact;
         let condyle = contact::model3(cp);
-        check_condyle(&condyle, &params)?;
+        let (lo, hi) = theta_range(&motion, &grid);
+        check_condyle(&condyle, &params, &motion, &grid)?;
         let bjk = match params.knee.r_source {
             RSource::Eq8 => BioJointKnee::eq8(&params.knee.eq8_mm),
             RSource::Model3 => BioJointKnee {
-                r: derived_r(&condyle, profile.theta_start, profile.theta_end).map_err(|e| {
-                    InputError::BadValue {
-                        field: "knee.r_source".into(),
-                        value: "\"model3\"".into(),
-                        allowed: format!("\"eq8\" (Model 3 fails here: {e})"),
-                    }
+                r: derived_r(&condyle, lo, hi).map_err(|e| InputError::BadValue {
+                    field: "knee.r_source".into(),
+                    value: "\"model3\"".into(),
+                    allowed: format!("\"eq8\" (Model 3 fails here: {e})"),
                 })?,
             },
         };
-        let theta_align = params
-            .exo
-            .theta_align_deg
-            .unwrap_or(t.theta_start_deg)
-            .to_radians();
+        let theta_align = match params.exo.theta_align_deg {
+            Some(a) => a.to_radians(),
+            None => motion.at(grid.time(0)).theta,
+        };
+        check_theta_align(&params, &motion, &condyle, theta_align)?;
         let r_align = bjk.radial(theta_align).r;
         let r_pj = params.knee.r_pj_mm.map_or(r_align, |r| r * 1e-3);
         let knees = PerKnee {
@@ -259,16 +440,29 @@ impl Model {
             pj: Knee::Pj(PinJointKnee { r: r_pj }),
         };
         let e = &params.exo;
-        let dyads = knees.map(|_, knee| Dyad {
-            a: Vector2::new(-e.upper_link_length_m, 0.0),
-            l1: e.upper_link_length_m,
-            l2: knee.radial(theta_align).r,
-            upper: Bar::uniform(e.upper_link_length_m, e.eta_kg_per_m),
-            lower: Bar::uniform(e.lower_link_length_m, e.eta_kg_per_m),
-            eta: e.eta_kg_per_m,
-            gravity: Vector2::new(0.0, -calf.gravity),
-            assembly: e.assembly,
-            singular_condition: e.singular_condition,
+        let a = Vector2::new(e.anchor_x_m, e.anchor_y_m);
+        let k_fit = Vector2::new(e.knee_offset_x_m, e.knee_offset_y_m);
+        let pin = Vector2::new(e.calf_pin_u_m, e.calf_pin_w_m);
+        let (er, et) = (
+            crate::knee::e_r(theta_align),
+            crate::knee::e_theta(theta_align),
+        );
+        let l1 = (k_fit - a).norm();
+        let dyads = knees.map(|_, knee| {
+            let b_fit = knee.radial(theta_align).r * er + pin.x * er + pin.y * et;
+            Dyad {
+                a,
+                k_fit,
+                pin,
+                l1,
+                l2: (b_fit - k_fit).norm(),
+                upper: Bar::uniform(l1, e.eta_kg_per_m),
+                lower: Bar::uniform(e.lower_link_length_m, e.eta_kg_per_m),
+                eta: e.eta_kg_per_m,
+                gravity: calf.gravity,
+                assembly: e.assembly,
+                singular_condition: e.singular_condition,
+            }
         });
         let contact = ContactScenario {
             models: contact::paper_models(cp),
@@ -284,7 +478,7 @@ impl Model {
                 scene_dt: params.recording.scene_dt_s,
                 max_output_mib: params.recording.max_output_mib,
             },
-            profile,
+            motion,
             grid,
             calf,
             knees,
@@ -315,15 +509,35 @@ impl Model {
 
     /// The motion at sample i.
     pub fn motion_at(&self, i: usize) -> Motion {
-        self.profile.at(self.grid.time(i))
+        self.motion.at(self.grid.time(i))
     }
 
     /// The sample whose time is nearest t.
     pub fn sample_index(&self, t: f64) -> usize {
-        ((t / self.grid.dt()).round() as usize).min(self.grid.len() - 1)
+        self.grid.index_of(t)
     }
 
-    /// r > 0 everywhere, the lower link reaches O, and the dyad reaches O at every sample.
+    /// The trapezoid, or an error naming `motion.file` for what needs it.
+    pub fn trapezoid(&self, what: &str) -> Result<&TrapezoidalProfile, InputError> {
+        self.motion.trapezoid().ok_or_else(|| InputError::BadValue {
+            field: "motion.file".into(),
+            value: self
+                .motion
+                .measured()
+                .map_or(String::new(), |m| m.file().display().to_string()),
+            allowed: format!("absent for {what}, which is defined for the paper's trapezoid"),
+        })
+    }
+
+    /// Where the calf pin B is at sample i with this knee [m].
+    pub fn calf_pin_at(&self, case: KneeCase, theta: f64) -> Vector2<f64> {
+        let r = self.knees[case].radial(theta).r;
+        let d = &self.dyads[case];
+        let (er, et) = (crate::knee::e_r(theta), crate::knee::e_theta(theta));
+        r * er + d.pin.x * er + d.pin.y * et
+    }
+
+    /// r > 0 everywhere, the lower link reaches B, and the dyad reaches B at every sample.
     fn check_geometry(&self) -> Result<(), InputError> {
         let lower = self.params.exo.lower_link_length_m;
         for (case, dyad) in self.dyads.iter() {
@@ -332,9 +546,25 @@ impl Model {
                     field: "exo.lower_link_length_m".into(),
                     value: fmt_num(lower),
                     allowed: format!(
-                        ">= |KO| = L2 = {:.6} m ({} r at theta_align): the lower link must reach O",
+                        ">= |K_fit B_fit| = L2 = {:.6} m (the {} knee at theta_align, with \
+                         exo.knee_offset_* and exo.calf_pin_*): the lower link must reach B",
                         dyad.l2,
                         case.label()
+                    ),
+                });
+            }
+            if dyad.l1 < 1e-3 {
+                return Err(InputError::Limit {
+                    keys: vec![
+                        "exo.anchor_x_m".into(),
+                        "exo.anchor_y_m".into(),
+                        "exo.knee_offset_x_m".into(),
+                        "exo.knee_offset_y_m".into(),
+                    ],
+                    message: format!(
+                        "the upper link from A = (exo.anchor_x_m, exo.anchor_y_m) to K_fit = Ci + \
+                         (exo.knee_offset_x_m, exo.knee_offset_y_m) is {:.3e} m long: allowed at least 1 mm",
+                        dyad.l1
                     ),
                 });
             }
@@ -358,7 +588,7 @@ impl Model {
                         ),
                     });
                 }
-                dyad.reach(r * crate::knee::e_r(m.theta))
+                dyad.reach(self.calf_pin_at(case, m.theta))
                     .map_err(|u| unreachable(dyad, case, &m, u))?;
             }
         }

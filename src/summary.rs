@@ -89,19 +89,17 @@ pub struct Summary {
 
 /// Runs everything the summary needs, streaming the run (memory does not grow with dt).
 pub fn compute(model: &Model) -> Result<Summary, RunError> {
+    let profile =
+        model.trapezoid("the paper's summary (use a motion summary for a measured motion)")?;
     // The table's instants and the grid samples whose assembly branch they follow.
     let mut wanted = Vec::new();
     for &deg in &TABLE_ANGLES_DEG {
         let theta = deg.to_radians();
-        if theta < model.profile.theta_start - 1e-12 || theta > model.profile.theta_end + 1e-12 {
+        if theta < profile.theta_start - 1e-12 || theta > profile.theta_end + 1e-12 {
             continue;
         }
-        let t = model.profile.time_at(theta);
-        let is_switch = model
-            .profile
-            .switch_times()
-            .iter()
-            .any(|s| (s - t).abs() < 1e-9);
+        let t = profile.time_at(theta);
+        let is_switch = profile.switch_times().iter().any(|s| (s - t).abs() < 1e-9);
         let sides: &[(Side, &str)] = if is_switch {
             &[
                 (Side::Before, " (before switch)"),
@@ -134,7 +132,7 @@ pub fn compute(model: &Model) -> Result<Summary, RunError> {
             label,
             theta_deg: deg,
             t,
-            cases: evaluate_at(model, t, side, near)?,
+            cases: evaluate_at(model, profile, t, side, near)?,
         });
     }
     let mut zero_crossings = Vec::new();
@@ -147,21 +145,22 @@ pub fn compute(model: &Model) -> Result<Summary, RunError> {
         flexion,
         zero_crossings,
         contact: contact_summary(model)?,
-        switch_angles_deg: model.profile.switch_angles().map(f64::to_degrees),
+        switch_angles_deg: profile.switch_angles().map(f64::to_degrees),
     })
 }
 
 /// Both knees at time t (one-sided at a switch), on the assembly branch nearest `near`.
 pub fn evaluate_at(
     model: &Model,
+    profile: &crate::trajectory::TrapezoidalProfile,
     t: f64,
     side: Side,
     near: PerKnee<Vector2<f64>>,
 ) -> Result<PerKnee<CaseSample>, InputError> {
-    let motion = model.profile.at_side(t, side);
+    let motion = profile.at_side(t, side);
     PerKnee::try_from_fn(|c| {
         let dyad = &model.dyads[c];
-        inverse_dynamics(&model.calf, &model.knees[c], dyad, &motion, near[c])
+        inverse_dynamics(&model.calf, &model.knees[c], dyad, &motion, near[c], true)
             .map_err(|u| crate::model::unreachable(dyad, c, &motion, u))
     })
 }
@@ -211,6 +210,15 @@ fn first_zero(
         }
     }
     Ok(Some(0.5 * (lo + hi)))
+}
+
+/// The θ range of the flexion: the trapezoid's ends, or a motion's extremes [rad].
+fn flexion_range(model: &Model) -> (f64, f64) {
+    (0..model.grid.len())
+        .map(|i| model.motion_at(i).theta)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+            (a.min(t), b.max(t))
+        })
 }
 
 /// The contact numbers of Sec. 3.1 from the three models.
@@ -278,8 +286,8 @@ pub fn contact_summary(model: &Model) -> Result<ContactSummary, InputError> {
             .map_or((0.0, f64::NAN), |(d, deg)| (d.abs(), deg))
     };
     let max_diff = largest(f64::NEG_INFINITY, f64::INFINITY);
-    let p = &model.profile;
-    let max_diff_flexion = largest(p.theta_start.to_degrees(), p.theta_end.to_degrees());
+    let (lo_flex, hi_flex) = flexion_range(model);
+    let max_diff_flexion = largest(lo_flex.to_degrees(), hi_flex.to_degrees());
     Ok(ContactSummary {
         positions,
         model1_ratio_min_max: (

@@ -32,7 +32,11 @@ pub fn parse_vary(spec: &str) -> Result<SweepAxis, InputError> {
         .split_once('=')
         .ok_or_else(|| bad("expected KEY=START:STOP:STEP or KEY=V1,V2,..."))?;
     let key = resolve_key(key.trim())?;
-    if !crate::params::field(key).expect("resolved").kind.is_numeric() {
+    if !crate::params::field(key)
+        .expect("resolved")
+        .kind
+        .is_numeric()
+    {
         return Err(InputError::NotNumeric { field: key.into() });
     }
     let num = |s: &str| {
@@ -87,9 +91,7 @@ pub fn grid(axes: &[SweepAxis]) -> Result<Vec<SweepPoint>, InputError> {
                 .join(" × "),
             reason: format!(
                 "the grid has {} points, more than {MAX_RUNS}: split it or coarsen the steps",
-                axes.iter()
-                    .map(|a| a.values.len() as f64)
-                    .product::<f64>()
+                axes.iter().map(|a| a.values.len() as f64).product::<f64>()
             ),
         })?;
     Ok((0..total)
@@ -196,7 +198,11 @@ pub fn describe(p: &SweepPoint) -> String {
 }
 
 /// Runs one model, keeping the load curves if asked.
-pub fn run_one(model: &Model, point: SweepPoint, keep_curves: bool) -> Result<PointResult, RunError> {
+pub fn run_one(
+    model: &Model,
+    point: SweepPoint,
+    keep_curves: bool,
+) -> Result<PointResult, RunError> {
     let run = FlexionRun::new(model, false)?;
     let (summary, curves) = if keep_curves {
         let mut curves = Curves::default();

@@ -1,13 +1,18 @@
 //! Trapezoidal flexion profile (MODEL.md §2): constant acceleration, cruise, constant
-//! deceleration; at rest at both ends. Exact closed forms, SI units.
+//! deceleration; at rest at both ends, the thigh at a constant angle. Exact closed forms, SI
+//! units.
 
-/// θ, θ̇, θ̈ at one instant [rad, rad/s, rad/s²].
+/// The knee and the thigh at one instant: θ, θ̇, θ̈ [rad, rad/s, rad/s²] and the thigh's angle
+/// from the downward vertical ψ, ψ̇, ψ̈ (MOTION.md §1; 90° is the paper's seated posture).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Motion {
     pub t: f64,
     pub theta: f64,
     pub omega: f64,
     pub alpha: f64,
+    pub psi: f64,
+    pub psi_dot: f64,
+    pub psi_ddot: f64,
 }
 
 /// Which one-sided limit to take where θ̈ jumps (the phase switches).
@@ -19,7 +24,7 @@ pub enum Side {
     After,
 }
 
-/// The trapezoidal velocity profile.
+/// The trapezoidal velocity profile, with the thigh held at ψ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrapezoidalProfile {
     pub theta_start: f64,
@@ -27,6 +32,8 @@ pub struct TrapezoidalProfile {
     pub t_acc: f64,
     pub t_cruise: f64,
     pub t_dec: f64,
+    /// The constant thigh angle ψ [rad].
+    pub psi: f64,
 }
 
 impl TrapezoidalProfile {
@@ -84,6 +91,9 @@ impl TrapezoidalProfile {
             theta,
             omega,
             alpha,
+            psi: self.psi,
+            psi_dot: 0.0,
+            psi_ddot: 0.0,
         }
     }
 
@@ -107,9 +117,11 @@ impl TrapezoidalProfile {
     }
 }
 
-/// A uniform time grid over [0, T] that includes both ends.
+/// A uniform time grid over [start, start + T] that includes both ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeGrid {
+    /// Time of the first sample [s].
+    pub start: f64,
     /// Number of intervals; there are `intervals + 1` samples.
     pub intervals: u64,
     pub duration: f64,
@@ -118,11 +130,18 @@ pub struct TimeGrid {
 }
 
 impl TimeGrid {
-    /// The grid with spacing as close to `dt` as possible but not larger: N = ⌈T/dt⌉.
+    /// The grid over [0, T] with spacing as close to `dt` as possible but not larger:
+    /// N = ⌈T/dt⌉.
     pub fn new(duration: f64, dt: f64) -> Self {
+        Self::from(0.0, duration, dt)
+    }
+
+    /// The same over [start, start + T].
+    pub fn from(start: f64, duration: f64, dt: f64) -> Self {
         // Clamped so that absurd inputs cannot overflow; validation bounds the count anyway.
         let n = (duration / dt * (1.0 - 1e-12)).ceil().clamp(1.0, 1e15) as u64;
         Self {
+            start,
             intervals: n,
             duration,
             requested_dt: dt,
@@ -144,13 +163,18 @@ impl TimeGrid {
         self.duration / self.intervals as f64
     }
 
-    /// Time of sample i: i·T/N (the last one exactly T).
+    /// Time of sample i: start + i·T/N (the last one exactly start + T).
     pub fn time(&self, i: usize) -> f64 {
         if i as u64 == self.intervals {
-            self.duration
+            self.start + self.duration
         } else {
-            i as f64 * self.dt()
+            self.start + i as f64 * self.dt()
         }
+    }
+
+    /// The sample nearest to time t (clamped to the grid).
+    pub fn index_of(&self, t: f64) -> usize {
+        (((t - self.start) / self.dt()).round().max(0.0) as usize).min(self.len() - 1)
     }
 }
 
@@ -165,6 +189,7 @@ mod tests {
             t_acc: 0.5,
             t_cruise: 1.0,
             t_dec: 0.5,
+            psi: std::f64::consts::FRAC_PI_2,
         }
     }
 

@@ -137,14 +137,13 @@ mod tests {
     use super::*;
 
     fn grf() -> Table {
-        let p =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/subject01_walk1_grf.mot");
-        read_table(&p).unwrap_or_else(|e| panic!("{e} (shared/ must lie beside the repository)"))
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/opensim/subject01_walk1_grf.mot");
+        read_table(&p).unwrap_or_else(|e| panic!("{e} (data/opensim/ of the repository)"))
     }
 
     #[test]
     fn the_real_trial_has_swing_stance_swing_in_the_angles_window() {
-        // shared/data/README.md: in 0.4 to 1.6 s the right foot swings until about 0.62 s
+        // data/opensim/README.md: in 0.4 to 1.6 s the right foot swings until about 0.62 s
         // and again from about 1.41 s.
         let s = Stance::with_defaults(&grf()).unwrap();
         s.check_covers(0.4, 1.6).unwrap();

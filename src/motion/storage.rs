@@ -473,9 +473,9 @@ mod tests {
     use super::*;
 
     fn real(name: &str) -> PathBuf {
-        // shared/ lies beside the repository (in CI too).
+        // The repository's copy of the OpenSim example trial.
         Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../shared/data")
+            .join("data/opensim")
             .join(name)
     }
 
@@ -500,8 +500,8 @@ mod tests {
     #[test]
     fn the_real_trial_parses() {
         let path = real("subject01_walk1_ik.mot");
-        let t = read_table(&path)
-            .unwrap_or_else(|e| panic!("{e} (shared/ must lie beside the repository)"));
+        let t =
+            read_table(&path).unwrap_or_else(|e| panic!("{e} (data/opensim/ of the repository)"));
         assert_eq!(t.rows(), 73);
         assert_eq!(t.names.len(), 24);
         assert_eq!(t.columns.len(), 24);

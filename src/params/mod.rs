@@ -10,7 +10,8 @@ pub mod spec;
 mod text;
 
 pub use crate::exoskeleton::Assembly;
-pub use spec::{Bound, Field, Init, Kind, Limit, LIMITS, SPEC, field, resolve_key};
+pub use crate::motion::{AngleUnit, KneeSign};
+pub use spec::{Bound, Field, Init, Kind, LIMITS, Limit, RENAMED, SPEC, field, resolve_key};
 
 use crate::error::InputError;
 
@@ -19,6 +20,7 @@ use crate::error::InputError;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Params {
     pub trajectory: TrajectoryParams,
+    pub motion: MotionParams,
     pub leg: LegParams,
     pub knee: KneeParams,
     pub exo: ExoParams,
@@ -45,13 +47,36 @@ impl TrajectoryParams {
     }
 }
 
-/// The calf as one lumped mass at O (Table 2, MODEL.md §5).
+/// A measured motion instead of the trapezoid, and the thigh's angle (MOTION.md §1–5).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MotionParams {
+    /// OpenSim storage (`.mot`, `.sto`) or CSV file; absent: the trapezoid.
+    pub file: Option<String>,
+    pub knee_column: String,
+    /// Columns summed into ψ; absent: `hip_flexion_<side>` + `pelvis_tilt` where both exist.
+    pub thigh_columns: Option<Vec<String>>,
+    /// ψ when no thigh column is used (and for the trapezoid) [deg].
+    pub thigh_angle_deg: f64,
+    pub knee_sign: KneeSign,
+    pub angle_unit: AngleUnit,
+    pub from_s: Option<f64>,
+    pub to_s: Option<f64>,
+    pub filter_order: i64,
+    pub cutoff_hz: f64,
+    pub grf_file: Option<String>,
+    pub grf_column: String,
+    pub stance_threshold_n: f64,
+}
+
+/// The calf as one lumped mass at O (Table 2, MODEL.md §5), and the thigh.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LegParams {
     pub lower_leg_mass_kg: f64,
     pub foot_mass_kg: f64,
     pub j_o_kg_m2: f64,
     pub gravity_m_s2: f64,
+    /// Hip to Ci along the femur axis (Table 2's upper-leg length) [m].
+    pub thigh_length_m: f64,
 }
 
 /// Where the BJK's r(θ) comes from.
@@ -92,6 +117,16 @@ impl Choice for Assembly {
     const NAMES: &'static [&'static str] = &["continuity", "nearest_ci"];
 }
 
+impl Choice for KneeSign {
+    const ALL: &'static [Self] = &[Self::Auto, Self::Positive, Self::Negative];
+    const NAMES: &'static [&'static str] = &["auto", "1", "-1"];
+}
+
+impl Choice for AngleUnit {
+    const ALL: &'static [Self] = &[Self::Auto, Self::Degrees, Self::Radians];
+    const NAMES: &'static [&'static str] = &["auto", "deg", "rad"];
+}
+
 /// Knee models for the dynamics (MODEL.md §4).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct KneeParams {
@@ -102,12 +137,20 @@ pub struct KneeParams {
     pub r_pj_mm: Option<f64>,
 }
 
-/// The exoskeleton dyad (MODEL.md §6, Table 2).
+/// The exoskeleton dyad (MODEL.md §6, Table 2) and where it attaches (femur frame at the
+/// fitting posture, m).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ExoParams {
     pub eta_kg_per_m: f64,
-    /// L₁: the upper link runs from the thigh pin A, this far proximal to Ci, to K.
-    pub upper_link_length_m: f64,
+    /// Thigh pin A = (a_x, a_y).
+    pub anchor_x_m: f64,
+    pub anchor_y_m: f64,
+    /// K at the fitting = Ci + (k_x, k_y).
+    pub knee_offset_x_m: f64,
+    pub knee_offset_y_m: f64,
+    /// Calf pin B = O + u e_r + w e_θ.
+    pub calf_pin_u_m: f64,
+    pub calf_pin_w_m: f64,
     pub lower_link_length_m: f64,
     /// Fitting posture; absent: θ_start.
     pub theta_align_deg: Option<f64>,
@@ -199,9 +242,12 @@ pub enum Value {
     Float(f64),
     /// An optional key that is not set.
     Absent,
-    /// A choice, by name.
+    /// A choice by name, or a text (a file name, a column).
     Text(String),
     List(Vec<f64>),
+    /// A list of names.
+    Names(Vec<String>),
+    Int(i64),
 }
 
 impl Value {
@@ -227,6 +273,36 @@ impl Value {
         }
     }
 
+    pub(crate) fn text(&self) -> String {
+        match self {
+            Self::Text(s) => s.clone(),
+            other => panic!("expected a text, got {other:?}"),
+        }
+    }
+
+    pub(crate) fn opt_text(&self) -> Option<String> {
+        match self {
+            Self::Text(s) => Some(s.clone()),
+            Self::Absent => None,
+            other => panic!("expected a text or nothing, got {other:?}"),
+        }
+    }
+
+    pub(crate) fn opt_names(&self) -> Option<Vec<String>> {
+        match self {
+            Self::Names(n) => Some(n.clone()),
+            Self::Absent => None,
+            other => panic!("expected names or nothing, got {other:?}"),
+        }
+    }
+
+    pub(crate) fn int(&self) -> i64 {
+        match self {
+            Self::Int(i) => *i,
+            other => panic!("expected an integer, got {other:?}"),
+        }
+    }
+
     pub(crate) fn choice<C: Choice>(&self) -> C {
         match self {
             Self::Text(s) => C::from_name(s).expect("validated choice"),
@@ -240,6 +316,7 @@ impl Default for Params {
     fn default() -> Self {
         let mut p = Self {
             trajectory: Default::default(),
+            motion: Default::default(),
             leg: Default::default(),
             knee: Default::default(),
             exo: Default::default(),

@@ -1,7 +1,7 @@
 //! The declarative parameter table: one [`Field`] per key (documentation, unit, check, default,
 //! accessor) and the [`LIMITS`] that follow from several keys together.
 
-use super::{Assembly, Choice, Params, RSource, Value};
+use super::{AngleUnit, Assembly, Choice, KneeSign, Params, RSource, Value};
 use crate::error::InputError;
 use crate::knee::Polynomial;
 use crate::trajectory::TimeGrid;
@@ -45,10 +45,15 @@ pub enum Kind {
     /// One of a few names.
     Choice(&'static [&'static str]),
     /// Polynomial coefficients.
-    Coeffs {
-        max_len: usize,
-        max_abs: f64,
-    },
+    Coeffs { max_len: usize, max_abs: f64 },
+    /// A non-empty text (a column name).
+    Text,
+    /// A text that may be absent (a file name); `absent` says what absence means.
+    OptText { absent: &'static str },
+    /// A list of names that may be absent.
+    Names { absent: &'static str },
+    /// An integer within [min, max].
+    Int { min: i64, max: i64 },
 }
 
 impl Kind {
@@ -81,6 +86,8 @@ pub enum Init {
     Absent,
     Choice(&'static str),
     List(&'static [f64]),
+    Text(&'static str),
+    Int(i64),
 }
 
 impl Init {
@@ -88,8 +95,9 @@ impl Init {
         match *self {
             Self::Float(v) => Value::Float(v),
             Self::Absent => Value::Absent,
-            Self::Choice(c) => Value::Text(c.to_owned()),
+            Self::Choice(c) | Self::Text(c) => Value::Text(c.to_owned()),
             Self::List(l) => Value::List(l.to_vec()),
+            Self::Int(i) => Value::Int(i),
         }
     }
 }
@@ -215,6 +223,10 @@ impl Field {
                     fmt_num(max_abs)
                 )
             }
+            Kind::Text => "a non-empty text".to_owned(),
+            Kind::OptText { absent } => format!("a file name (absent: {absent})"),
+            Kind::Names { absent } => format!("a list of column names (absent: {absent})"),
+            Kind::Int { min, max } => format!("an integer {min} to {max}"),
         }
     }
 
@@ -239,7 +251,20 @@ impl Field {
                 }
                 Ok(())
             }
-            (Value::Absent, Kind::OptFloat { .. }) => Ok(()),
+            (Value::Absent, Kind::OptFloat { .. } | Kind::OptText { .. } | Kind::Names { .. }) => {
+                Ok(())
+            }
+            (Value::Text(t), Kind::Text | Kind::OptText { .. }) if !t.trim().is_empty() => Ok(()),
+            (Value::Names(n), Kind::Names { .. }) if n.iter().all(|c| !c.trim().is_empty()) => {
+                Ok(())
+            }
+            (Value::Int(i), Kind::Int { min, max }) => {
+                if (min..=max).contains(&i) {
+                    Ok(())
+                } else {
+                    Err(out_of_range(i.to_string()))
+                }
+            }
             (Value::Text(s), Kind::Choice(names)) if names.contains(&s.as_str()) => Ok(()),
             (Value::List(c), Kind::Coeffs { max_len, max_abs }) => {
                 if let Some(i) = c.iter().position(|x| !x.is_finite()) {
@@ -310,6 +335,66 @@ macro_rules! choice {
     };
 }
 
+/// A text key.
+macro_rules! text {
+    ($key:literal, $($path:ident).+, $init:literal, $doc:literal) => {
+        Field {
+            key: $key,
+            doc: $doc,
+            kind: Kind::Text,
+            init: Init::Text($init),
+            aliases: &[],
+            get: |p| Value::Text(p.$($path).+.clone()),
+            set: |p, v| p.$($path).+ = v.text(),
+        }
+    };
+}
+
+/// An optional text key (a file name).
+macro_rules! opt_text {
+    ($key:literal, $($path:ident).+, $absent:literal, $doc:literal) => {
+        Field {
+            key: $key,
+            doc: $doc,
+            kind: Kind::OptText { absent: $absent },
+            init: Init::Absent,
+            aliases: &[],
+            get: |p| p.$($path).+.clone().map_or(Value::Absent, Value::Text),
+            set: |p, v| p.$($path).+ = v.opt_text(),
+        }
+    };
+}
+
+/// An optional list of names.
+macro_rules! names {
+    ($key:literal, $($path:ident).+, $absent:literal, $doc:literal) => {
+        Field {
+            key: $key,
+            doc: $doc,
+            kind: Kind::Names { absent: $absent },
+            init: Init::Absent,
+            aliases: &[],
+            get: |p| p.$($path).+.clone().map_or(Value::Absent, Value::Names),
+            set: |p, v| p.$($path).+ = v.opt_names(),
+        }
+    };
+}
+
+/// An integer key.
+macro_rules! int {
+    ($key:literal, $($path:ident).+, $min:expr, $max:expr, $init:expr, $doc:literal) => {
+        Field {
+            key: $key,
+            doc: $doc,
+            kind: Kind::Int { min: $min, max: $max },
+            init: Init::Int($init),
+            aliases: &[],
+            get: |p| Value::Int(p.$($path).+),
+            set: |p, v| p.$($path).+ = v.int(),
+        }
+    };
+}
+
 /// A coefficient-list key.
 macro_rules! coeffs {
     ($key:literal, $($path:ident).+, $max_len:expr, $max_abs:expr, $init:expr, $doc:literal) => {
@@ -325,7 +410,7 @@ macro_rules! coeffs {
     };
 }
 
-use Bound::{Excl, Incl, KeyIncl, KeyExcl};
+use Bound::{Excl, Incl, KeyExcl, KeyIncl};
 
 /// Every key, in file order. Ranges are physically plausible for a human knee and a
 /// rehabilitation exoskeleton; limits that need several keys are in [`LIMITS`].
@@ -343,6 +428,34 @@ pub const SPEC: &[Field] = &[
         "constant-deceleration phase [s]"),
     float!("trajectory.dt_s", trajectory.dt_s, "s", Excl(0.0), Incl(10.0), 1e-3,
         "sample spacing of the uniform time grid, both ends included [s]", aliases = &["dt"]),
+    opt_text!("motion.file", motion.file, "the trapezoid of [trajectory]",
+        "measured motion: an OpenSim storage file (.mot, .sto) or CSV with a `time` column [s]; relative to the parameter file's folder"),
+    text!("motion.knee_column", motion.knee_column, "knee_angle_r",
+        "the knee angle's column (a left leg: knee_angle_l)"),
+    names!("motion.thigh_columns", motion.thigh_columns, "hip_flexion_r (or _l) + pelvis_tilt where the file has both, else thigh_angle_deg",
+        "columns summed into the thigh angle ψ from the downward vertical ([] for the constant thigh_angle_deg)"),
+    float!("motion.thigh_angle_deg", motion.thigh_angle_deg, "deg", Incl(-60.0), Incl(150.0), 90.0,
+        "constant thigh angle ψ from the downward vertical when no thigh column is used, and for the trapezoid (90: the paper's seated posture)"),
+    choice!("motion.knee_sign", motion.knee_sign, KneeSign, "auto",
+        "which sign of the knee column is flexion: \"auto\" (the sign of the sample with the largest |value|), 1 or -1",
+        aliases = &[]),
+    choice!("motion.angle_unit", motion.angle_unit, AngleUnit, "auto",
+        "unit of the angle columns: \"auto\" (the storage header's inDegrees; degrees for CSV), \"deg\" or \"rad\"",
+        aliases = &[]),
+    opt_float!("motion.from_s", motion.from_s, "s", Incl(-1e6), Incl(1e6), "the file's first sample",
+        "start of the time window simulated [s]", aliases = &[]),
+    opt_float!("motion.to_s", motion.to_s, "s", KeyExcl("motion.from_s"), Incl(1e6), "the file's last sample",
+        "end of the time window simulated [s]", aliases = &[]),
+    int!("motion.filter_order", motion.filter_order, 1, 8, 4,
+        "order of the zero-lag Butterworth low-pass (scipy.signal.butter + filtfilt)"),
+    float!("motion.cutoff_hz", motion.cutoff_hz, "Hz", Incl(0.0), Incl(1000.0), 6.0,
+        "cutoff of the low-pass [Hz] (0: no filtering); below half the file's sampling rate"),
+    opt_text!("motion.grf_file", motion.grf_file, "stance unknown: every sample counts",
+        "ground reactions (OpenSim .mot): samples whose vertical force exceeds the threshold are stance and left out"),
+    text!("motion.grf_column", motion.grf_column, "ground_force_vy",
+        "the vertical force's column (ground_force_vy: right foot; 1_ground_force_vy: left)"),
+    float!("motion.stance_threshold_n", motion.stance_threshold_n, "N", Incl(0.0), Incl(1e4), 20.0,
+        "vertical force above which the foot is in stance [N]"),
     float!("leg.lower_leg_mass_kg", leg.lower_leg_mass_kg, "kg", Excl(0.0), Incl(50.0), 2.44,
         "lower-leg mass, lumped at O (Table 2)"),
     float!("leg.foot_mass_kg", leg.foot_mass_kg, "kg", Incl(0.0), Incl(20.0), 1.18,
@@ -350,7 +463,9 @@ pub const SPEC: &[Field] = &[
     float!("leg.j_o_kg_m2", leg.j_o_kg_m2, "kg m^2", Incl(0.0), Incl(10.0), 0.0,
         "calf moment of inertia about O; J = J_O + m r² (0: the paper's point mass)", aliases = &["j_o"]),
     float!("leg.gravity_m_s2", leg.gravity_m_s2, "m/s^2", Incl(0.0), Incl(100.0), 9.81,
-        "gravitational acceleration, along -y"),
+        "gravitational acceleration, along -y of the world frame"),
+    float!("leg.thigh_length_m", leg.thigh_length_m, "m", Excl(0.0), Incl(1.0), 0.40,
+        "hip to Ci along the femur axis (Table 2's upper-leg length): the thigh turns about the hip at (-thigh_length_m, 0) [m]"),
     choice!("knee.r_source", knee.r_source, RSource, "eq8",
         "BJK's r(θ): \"eq8\" (the paper's fit) or \"model3\" (|Ci − O| from the contact kinematics)",
         aliases = &["r_source"]),
@@ -360,13 +475,23 @@ pub const SPEC: &[Field] = &[
         "PJ's constant r [mm]; absent: r(theta_align)", aliases = &["r_pj"]),
     float!("exo.eta_kg_per_m", exo.eta_kg_per_m, "kg/m", Incl(0.0), Incl(50.0), 0.5,
         "mass-to-length ratio η of both links (0: massless exoskeleton)", aliases = &["eta"]),
-    float!("exo.upper_link_length_m", exo.upper_link_length_m, "m", Excl(0.0), Incl(2.0), 0.40,
-        "L₁: upper link, a uniform bar from the thigh pin A (this far proximal to Ci on the femur axis) to K [m]"),
+    float!("exo.anchor_x_m", exo.anchor_x_m, "m", Incl(-1.0), Incl(-0.01), -0.40,
+        "thigh pin A, along the femur axis from Ci (the femur frame at the fitting; proximal is negative) [m]"),
+    float!("exo.anchor_y_m", exo.anchor_y_m, "m", Incl(-0.3), Incl(0.3), 0.0,
+        "thigh pin A, off the femur axis (cuffs sit on the skin; up in the seated posture is positive) [m]"),
+    float!("exo.knee_offset_x_m", exo.knee_offset_x_m, "m", Incl(-0.1), Incl(0.1), 0.0,
+        "misalignment of the exoskeleton knee at the fitting: K_fit = Ci + (knee_offset_x_m, knee_offset_y_m) [m]"),
+    float!("exo.knee_offset_y_m", exo.knee_offset_y_m, "m", Incl(-0.1), Incl(0.1), 0.0,
+        "misalignment of the exoskeleton knee across the femur axis at the fitting [m]"),
+    float!("exo.calf_pin_u_m", exo.calf_pin_u_m, "m", Incl(-0.3), Incl(0.3), 0.0,
+        "calf pin B = O + u e_r + w e_θ, fixed on the calf: u along the calf from O (distal positive) [m]"),
+    float!("exo.calf_pin_w_m", exo.calf_pin_w_m, "m", Incl(-0.2), Incl(0.2), 0.0,
+        "calf pin B: w across the calf along e_θ [m]"),
     float!("exo.lower_link_length_m", exo.lower_link_length_m, "m", Excl(0.0), Incl(2.0), 0.37,
-        "lower link, a uniform bar from K through O [m]; at least |KO| = L₂ at the fitting"),
-    opt_float!("exo.theta_align_deg", exo.theta_align_deg, "deg", KeyIncl("trajectory.theta_start_deg"), KeyIncl("trajectory.theta_end_deg"),
-        "theta_start_deg",
-        "posture in which the exoskeleton is strapped on with K at Ci; absent: theta_start_deg",
+        "lower link, a uniform bar from K through B [m]; at least |KB| = L₂ at the fitting (the upper bar runs from A to K: L₁ = |K_fit − A|)"),
+    opt_float!("exo.theta_align_deg", exo.theta_align_deg, "deg", Incl(-30.0), Incl(160.0),
+        "the motion's first angle",
+        "posture in which the exoskeleton is strapped on with K at K_fit; absent: the motion's first angle (theta_start_deg for the trapezoid)",
         aliases = &["theta_align"]),
     choice!("exo.assembly", exo.assembly, Assembly, "continuity",
         "loop-closure branch of K: \"continuity\" (nearest K at the previous sample, from K = Ci at the fitting) or \"nearest_ci\" (nearest Ci at every sample)",
@@ -486,6 +611,23 @@ pub const LIMITS: &[Limit] = &[
     },
 ];
 
+/// Keys that were replaced: the old key and what to set instead.
+pub const RENAMED: &[(&str, &str)] = &[(
+    "exo.upper_link_length_m",
+    "exo.anchor_x_m = -L₁ (the upper link runs from the thigh pin A = (anchor_x_m, anchor_y_m) to K; L₁ = |K_fit − A|)",
+)];
+
+/// The error for a replaced key, if `key` is one.
+pub fn renamed(key: &str) -> Option<InputError> {
+    RENAMED
+        .iter()
+        .find(|(k, _)| *k == key || k.rsplit('.').next() == Some(key))
+        .map(|(k, instead)| InputError::Renamed {
+            key: (*k).to_owned(),
+            instead: (*instead).to_owned(),
+        })
+}
+
 /// The field of a full dotted key.
 pub fn field(key: &str) -> Option<&'static Field> {
     SPEC.iter().find(|f| f.key == key)
@@ -499,6 +641,9 @@ pub fn resolve_key(key: &str) -> Result<&'static str, InputError> {
     }
     if let Some(f) = SPEC.iter().find(|f| f.aliases.contains(&key)) {
         return Ok(f.key);
+    }
+    if let Some(e) = renamed(key) {
+        return Err(e);
     }
     let leaves: Vec<&Field> = SPEC
         .iter()

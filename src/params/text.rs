@@ -16,13 +16,24 @@ impl Params {
         Self::from_table(&table)
     }
 
-    /// Reads and parses a parameter file.
+    /// Reads and parses a parameter file; relative motion and ground reaction file names are
+    /// taken relative to the parameter file's folder.
     pub fn from_file(path: &std::path::Path) -> Result<Self, InputError> {
         let text = std::fs::read_to_string(path).map_err(|e| InputError::ParamsFile {
             path: path.display().to_string(),
             reason: e.to_string(),
         })?;
-        Self::from_toml_str(&text).map_err(|e| e.in_file(path))
+        let mut p = Self::from_toml_str(&text).map_err(|e| e.in_file(path))?;
+        let dir = path.parent().unwrap_or(std::path::Path::new(""));
+        for file in [&mut p.motion.file, &mut p.motion.grf_file]
+            .into_iter()
+            .flatten()
+        {
+            if std::path::Path::new(file.as_str()).is_relative() {
+                *file = dir.join(&*file).display().to_string();
+            }
+        }
+        Ok(p)
     }
 
     /// Builds parameters from a (partial) TOML table: missing keys keep their defaults, every
@@ -37,6 +48,9 @@ impl Params {
     fn merge(&mut self, table: &toml::Table, prefix: &str) -> Result<(), InputError> {
         for (k, v) in table {
             let path = join_key(prefix, k);
+            if let Some(e) = super::spec::renamed(&path) {
+                return Err(e);
+            }
             if let Some(f) = field(&path) {
                 (f.set)(self, from_toml(f, v)?);
             } else if is_section(&path) {
@@ -147,8 +161,31 @@ impl Params {
             value: literal.to_owned(),
             allowed: f.allowed(None),
         };
-        let parsed = parse_literal(literal).ok_or_else(bad)?;
-        let value = from_toml(f, &parsed).map_err(|_| bad())?;
+        let value = match f.kind {
+            // A file or column name as typed, unless it is a quoted TOML string.
+            Kind::Text | Kind::OptText { .. } => match parse_literal(literal) {
+                Some(toml::Value::String(s)) if literal.trim_start().starts_with(['"', '\'']) => {
+                    Value::Text(s)
+                }
+                _ => Value::Text(literal.to_owned()),
+            },
+            // A TOML array of strings, or names separated by commas.
+            Kind::Names { .. } => match parse_literal(literal) {
+                Some(v @ toml::Value::Array(_)) => from_toml(f, &v).map_err(|_| bad())?,
+                _ => Value::Names(
+                    literal
+                        .split(',')
+                        .map(str::trim)
+                        .filter(|s| !s.is_empty())
+                        .map(str::to_owned)
+                        .collect(),
+                ),
+            },
+            _ => {
+                let parsed = parse_literal(literal).ok_or_else(bad)?;
+                from_toml(f, &parsed).map_err(|_| bad())?
+            }
+        };
         (f.set)(self, value);
         Ok(())
     }
@@ -156,8 +193,9 @@ impl Params {
 
 /// Whether `path` is a section (a prefix of some key).
 fn is_section(path: &str) -> bool {
-    SPEC.iter()
-        .any(|f| f.key.len() > path.len() && f.key.starts_with(path) && f.key.as_bytes()[path.len()] == b'.')
+    SPEC.iter().any(|f| {
+        f.key.len() > path.len() && f.key.starts_with(path) && f.key.as_bytes()[path.len()] == b'.'
+    })
 }
 
 /// `prefix.key`, or `key` at the top level.
@@ -180,6 +218,29 @@ fn from_toml(f: &Field, v: &toml::Value) -> Result<Value, InputError> {
         Kind::Float { .. } | Kind::OptFloat { .. } => number(v).map(Value::Float),
         Kind::Choice(names) => match v {
             toml::Value::String(s) if names.contains(&s.as_str()) => Some(Value::Text(s.clone())),
+            // knee_sign = 1 or -1.
+            toml::Value::Integer(i) if names.contains(&i.to_string().as_str()) => {
+                Some(Value::Text(i.to_string()))
+            }
+            _ => None,
+        },
+        Kind::Text | Kind::OptText { .. } => match v {
+            toml::Value::String(s) => Some(Value::Text(s.clone())),
+            _ => None,
+        },
+        Kind::Names { .. } => match v {
+            toml::Value::Array(items) => items
+                .iter()
+                .map(|x| x.as_str().map(str::to_owned))
+                .collect::<Option<Vec<String>>>()
+                .map(Value::Names),
+            _ => None,
+        },
+        Kind::Int { .. } => match v {
+            toml::Value::Integer(i) => Some(Value::Int(*i)),
+            toml::Value::Float(x) if x.fract() == 0.0 && x.abs() < 1e15 => {
+                Some(Value::Int(*x as i64))
+            }
             _ => None,
         },
         Kind::Coeffs { .. } => match v {
@@ -204,6 +265,8 @@ fn to_toml(v: Value) -> Option<toml::Value> {
         Value::Absent => return None,
         Value::Text(s) => toml::Value::String(s),
         Value::List(l) => toml::Value::Array(l.into_iter().map(toml::Value::Float).collect()),
+        Value::Names(n) => toml::Value::Array(n.into_iter().map(toml::Value::String).collect()),
+        Value::Int(i) => toml::Value::Integer(i),
     })
 }
 
@@ -233,7 +296,9 @@ fn format_float(f: f64) -> String {
 fn parse_literal(text: &str) -> Option<toml::Value> {
     match format!("v = {text}").parse::<toml::Table>() {
         Ok(doc) => doc.get("v").cloned(),
-        Err(_) if !text.is_empty() && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') => {
+        Err(_)
+            if !text.is_empty() && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') =>
+        {
             Some(toml::Value::String(text.to_owned()))
         }
         Err(_) => None,

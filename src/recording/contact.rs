@@ -100,19 +100,48 @@ fn sample(r: &ContactResults, m: PaperModel, i: usize) -> &ContactSample {
 }
 
 /// The series computed beside the models: path, display name, colour, width, unit, values.
-type Extra = (&'static str, &'static str, Rgb, f32, &'static str, fn(&ContactResults) -> Vec<f64>);
+type Extra = (
+    &'static str,
+    &'static str,
+    Rgb,
+    f32,
+    &'static str,
+    fn(&ContactResults) -> Vec<f64>,
+);
 
 const EXTRA_SERIES: [Extra; 4] = [
-    ("series/model3/s_roll_eq7", "Eq. 7a s_roll", style::ROLL, 1.0, "mm", |r| {
-        r.eq7_mm.iter().map(|f| f.0).collect()
-    }),
-    ("series/model3/s_slide_eq7", "Eq. 7b s_slide", style::SLIDE, 1.0, "mm", |r| {
-        r.eq7_mm.iter().map(|f| f.1).collect()
-    }),
-    ("series/r/derived", "r derived from Model 3", style::R_DERIVED, 2.5, "mm", |r| {
-        r.derived_r_mm.clone()
-    }),
-    ("series/r/eq8", "r Eq. 8", style::TRAJECTORY, 1.5, "mm", |r| r.eq8_mm.clone()),
+    (
+        "series/model3/s_roll_eq7",
+        "Eq. 7a s_roll",
+        style::ROLL,
+        1.0,
+        "mm",
+        |r| r.eq7_mm.iter().map(|f| f.0).collect(),
+    ),
+    (
+        "series/model3/s_slide_eq7",
+        "Eq. 7b s_slide",
+        style::SLIDE,
+        1.0,
+        "mm",
+        |r| r.eq7_mm.iter().map(|f| f.1).collect(),
+    ),
+    (
+        "series/r/derived",
+        "r derived from Model 3",
+        style::R_DERIVED,
+        2.5,
+        "mm",
+        |r| r.derived_r_mm.clone(),
+    ),
+    (
+        "series/r/eq8",
+        "r Eq. 8",
+        style::TRAJECTORY,
+        1.5,
+        "mm",
+        |r| r.eq8_mm.clone(),
+    ),
 ];
 
 /// Root of one model's scene.
@@ -153,7 +182,13 @@ fn log_model(
     let model_colour = style::model_colour(m);
     let contact_model = &model.contact.models[m.index()];
     let samples = &res.samples[m.index()];
-    log_condyle_static(rec, &root, contact_model, &res.snapshots[m.index()], model_colour)?;
+    log_condyle_static(
+        rec,
+        &root,
+        contact_model,
+        &res.snapshots[m.index()],
+        model_colour,
+    )?;
     log_condyle_rows(rec, &root, tl, samples)?;
     let path = condyle_path(&root, CondylePart::Osculating);
     send_rows(
@@ -243,7 +278,10 @@ fn layout(model: &Model, ratio_range: [f64; 2]) -> Node {
             .bounds_y_up(bounds)
     };
     let all = |name: &str| -> Vec<String> {
-        PaperModel::ALL.iter().map(|m| series_path(*m, name)).collect()
+        PaperModel::ALL
+            .iter()
+            .map(|m| series_path(*m, name))
+            .collect()
     };
     let m3 = |names: &[&str]| -> Vec<String> {
         names

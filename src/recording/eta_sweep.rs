@@ -82,7 +82,11 @@ pub fn schema(etas: &[f64]) -> Vec<SchemaEntry> {
                     unit,
                 ));
             }
-            v.push(entry(format!("{}/no_exo", curve_root(load, c)), "Scalars", unit));
+            v.push(entry(
+                format!("{}/no_exo", curve_root(load, c)),
+                "Scalars",
+                unit,
+            ));
         }
     }
     v.extend(super::summary_schema(SUMMARY));
@@ -90,15 +94,27 @@ pub fn schema(etas: &[f64]) -> Vec<SchemaEntry> {
         let chart = chart_root(c);
         v.push(entry(chart.clone(), FLIP, "1"));
         let scale = "chart (scaled η, N)";
-        v.push(entry(format!("{chart}/zero_crossing/axes"), "LineStrips2D", scale));
-        v.push(entry(format!("{chart}/zero_crossing/ticks"), "Points2D", scale));
+        v.push(entry(
+            format!("{chart}/zero_crossing/axes"),
+            "LineStrips2D",
+            scale,
+        ));
+        v.push(entry(
+            format!("{chart}/zero_crossing/ticks"),
+            "Points2D",
+            scale,
+        ));
         for i in 0..chart_series_count(c) {
             let arch = if i < ZERO_CROSSING.len() {
                 "LineStrips2D"
             } else {
                 "Points2D"
             };
-            v.push(entry(format!("{chart}/zero_crossing/series/{i}"), arch, scale));
+            v.push(entry(
+                format!("{chart}/zero_crossing/series/{i}"),
+                arch,
+                scale,
+            ));
         }
     }
     v.push(entry(PARAMETERS, "TextDocument", "TOML"));
@@ -294,8 +310,11 @@ fn layout(ranges: &PerKnee<[[f64; 2]; 3]>, charts: &PerKnee<[f64; 4]>) -> Node {
                 curves(2, KneeCase::Bjk, ""),
             ])
             .named("load curves per η"),
-            bp::horizontal(vec![curves(1, KneeCase::Pj, ""), curves(2, KneeCase::Pj, "")])
-                .named("PJ f_θ, τ_a"),
+            bp::horizontal(vec![
+                curves(1, KneeCase::Pj, ""),
+                curves(2, KneeCase::Pj, ""),
+            ])
+            .named("PJ f_θ, τ_a"),
             bp::horizontal(vec![
                 summary(
                     "f_r at 0⁻ [N] vs η (timeline eta_g_per_m)",

@@ -175,11 +175,8 @@ pub fn all_series() -> Vec<Series> {
             "N",
             Plot::NewtonEulerResidual,
             move |s| {
-                s.case(c)
-                    .exo
-                    .as_ref()
-                    .ok()
-                    .map(|e| e.residual[0].max(e.residual[1]))
+                let e = s.case(c).exo.as_ref().ok()?;
+                e.check.map(|k| k.residual[0].max(k.residual[1]))
             },
         ));
         v.push(series(
@@ -187,7 +184,10 @@ pub fn all_series() -> Vec<Series> {
             Look(format!("{l} power residual"), col, 1.5),
             "W",
             Plot::PowerResidual,
-            move |s| s.case(c).exo.as_ref().ok().map(|e| e.power_residual),
+            move |s| {
+                let e = s.case(c).exo.as_ref().ok()?;
+                e.check.map(|k| k.power_residual)
+            },
         ));
     }
     v.push(series(
@@ -389,19 +389,24 @@ fn log_leg_rows(
         let columns = match part {
             LegPart::Thigh | LegPart::Path => continue,
             LegPart::Calf => rerun::LineStrips2D::new(cs.map(|c| [glam::Vec2::ZERO, p(c.knee.o)]))
-                .columns_of_unit_batches()?.collect::<Vec<_>>(),
+                .columns_of_unit_batches()?
+                .collect::<Vec<_>>(),
             LegPart::Mass => rerun::Points2D::update_fields()
                 .with_positions(cs.map(|c| p(c.knee.o)))
-                .columns_of_unit_batches()?.collect::<Vec<_>>(),
+                .columns_of_unit_batches()?
+                .collect::<Vec<_>>(),
             LegPart::ExoUpper => rerun::LineStrips2D::new(cs.map(|c| [p(a), p(c.dyad.k)]))
-                .columns_of_unit_batches()?.collect::<Vec<_>>(),
+                .columns_of_unit_batches()?
+                .collect::<Vec<_>>(),
             LegPart::ExoLower => {
                 rerun::LineStrips2D::new(cs.map(|c| [p(c.dyad.k), p(c.dyad.lower_end)]))
-                    .columns_of_unit_batches()?.collect::<Vec<_>>()
+                    .columns_of_unit_batches()?
+                    .collect::<Vec<_>>()
             }
             LegPart::ExoKnee => rerun::Points2D::update_fields()
                 .with_positions(cs.map(|c| p(c.dyad.k)))
-                .columns_of_unit_batches()?.collect::<Vec<_>>(),
+                .columns_of_unit_batches()?
+                .collect::<Vec<_>>(),
         };
         send_rows(rec, &path, tl, columns)?;
     }
@@ -423,7 +428,11 @@ impl<'a> FlexionWriter<'a> {
     /// Logs the parameters, the series' styles and the static scene parts.
     pub fn new(out: &'a Out, model: &'a Model, snapshots: &[Snapshot]) -> anyhow::Result<Self> {
         let rec = &out.rec;
-        super::log_parameters(rec, model, "flexion.rrd, trapezoidal flexion (Secs. 2, 4-6)")?;
+        super::log_parameters(
+            rec,
+            model,
+            "flexion.rrd, trapezoidal flexion (Secs. 2, 4-6)",
+        )?;
         let series = all_series();
         for s in &series {
             style_series(rec, &s.path, &s.name, s.colour, s.width)?;
@@ -431,7 +440,13 @@ impl<'a> FlexionWriter<'a> {
         for c in KneeCase::ALL {
             log_leg_static(rec, model, c)?;
         }
-        log_condyle_static(rec, CONDYLE, &model.condyle, snapshots, style::model_colour(crate::contact::PaperModel::Model3))?;
+        log_condyle_static(
+            rec,
+            CONDYLE,
+            &model.condyle,
+            snapshots,
+            style::model_colour(crate::contact::PaperModel::Model3),
+        )?;
         Ok(Self {
             out,
             model,
@@ -482,7 +497,8 @@ impl<'a> FlexionWriter<'a> {
 
 impl Exporter<[FlexionSample]> for FlexionWriter<'_> {
     fn export(&mut self, chunk: &[FlexionSample]) -> Result<(), RunError> {
-        self.chunk(chunk).map_err(|e| self.out.error(format!("{e:#}")))
+        self.chunk(chunk)
+            .map_err(|e| self.out.error(format!("{e:#}")))
     }
 
     fn finish(&mut self) -> Result<(), RunError> {
@@ -516,9 +532,12 @@ fn layout(model: &Model, series: &[Series], shown: &[FlexionSample]) -> Node {
     let x0 = model.contact.initial_contact_x_mm;
     let condyle_bounds = [x0 - 75.0, x0 + 55.0, -45.0, 75.0];
     let leg = |c: KneeCase| {
-        bp::spatial2d(&format!("{}: leg and exoskeleton (Fig. 6)", c.label()), SCENE)
-            .contents(&[&subtree(&leg_root("$origin", c))])
-            .bounds_y_up(leg_bounds)
+        bp::spatial2d(
+            &format!("{}: leg and exoskeleton (Fig. 6)", c.label()),
+            SCENE,
+        )
+        .contents(&[&subtree(&leg_root("$origin", c))])
+        .bounds_y_up(leg_bounds)
     };
     let plot = |title: &str, p: Plot| plot_view(series, title, p, None);
     let loads = ["Fig. 7a: f_r [N]", "Fig. 7b: f_θ [N]", "Fig. 7c: τ_a [N·m]"];

@@ -125,7 +125,12 @@ pub struct Out {
 
 impl Out {
     /// Starts `dir/name` with the given recording id (shards of one sweep share theirs).
-    pub fn create(dir: &Path, name: &str, recording_id: u64, capture: bool) -> Result<Self, RunError> {
+    pub fn create(
+        dir: &Path,
+        name: &str,
+        recording_id: u64,
+        capture: bool,
+    ) -> Result<Self, RunError> {
         let partial = Partial::new(dir, name)?;
         let rec = RecordingStreamBuilder::new(APP_ID)
             .recording_id(format!("kneesim-{recording_id:016x}"))
@@ -147,7 +152,10 @@ impl Out {
             .map_err(|e| output_error(&self.name, e))?;
         drop(self.rec);
         let path = self.partial.persist()?;
-        Ok((path, self.capture.map(RefCell::into_inner).unwrap_or_default()))
+        Ok((
+            path,
+            self.capture.map(RefCell::into_inner).unwrap_or_default(),
+        ))
     }
 
     /// The error for a failure while writing this file.
@@ -227,7 +235,10 @@ impl Out {
         }
         self.rec.send_columns(
             path,
-            [TimeColumn::new_sequence(timeline, idx.iter().map(|&i| index[i]))],
+            [TimeColumn::new_sequence(
+                timeline,
+                idx.iter().map(|&i| index[i]),
+            )],
             rerun::Scalars::new(idx.iter().map(|&i| values[i].unwrap_or_default()))
                 .columns_of_unit_batches()?,
         )?;
@@ -416,8 +427,7 @@ pub fn check_size(model: &Model, kinds: &[RecordingKind]) -> Result<(), InputErr
 /// The same for a sweep of `runs` runs (with or without each run's load curves): the curves
 /// are held in memory until written, so the limit bounds memory too.
 pub fn check_sweep_size(model: &Model, runs: usize, curves: bool) -> Result<(), InputError> {
-    let per_run_summary =
-        2.0 * (crate::run::QUANTITIES.len() as f64 + 2.0) * BYTES_PER_SCALAR;
+    let per_run_summary = 2.0 * (crate::run::QUANTITIES.len() as f64 + 2.0) * BYTES_PER_SCALAR;
     let per_sample = if curves {
         runs as f64 * eta_sweep::SERIES_PER_RUN as f64 * BYTES_PER_SCALAR
     } else {

@@ -36,6 +36,9 @@ pub trait Exporter<R: ?Sized> {
 pub struct FlexionSample {
     pub index: usize,
     pub motion: Motion,
+    /// Whether the foot is in stance (None: unknown, no ground reactions). Stance samples
+    /// are computed but their loads are not the model's: it has no foot contact.
+    pub stance: Option<bool>,
     pub cases: PerKnee<CaseSample>,
     pub condyle: Option<ContactSample>,
 }
@@ -110,20 +113,60 @@ pub fn scene_stride(m: &Model) -> usize {
     ((m.recording.scene_dt / m.grid.dt()).round() as usize).max(1)
 }
 
+/// What a run computes besides the loads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Follow the Model 3 condyle (for the recordings' condyle scene and v_roll, v_slide).
+    pub condyle: bool,
+    /// The per-sample self-checks (Newton–Euler residuals, power balance).
+    pub checks: bool,
+}
+
+impl RunOptions {
+    /// Everything (the recordings, `kneesim summary`).
+    pub const FULL: Self = Self {
+        condyle: true,
+        checks: true,
+    };
+    /// The loads and the self-checks, no condyle.
+    pub const LOADS: Self = Self {
+        condyle: false,
+        checks: true,
+    };
+    /// The loads only (sweeps, the optimiser).
+    pub const FAST: Self = Self {
+        condyle: false,
+        checks: false,
+    };
+}
+
 /// Steps the model over its time grid; iterating yields chunks of [`CHUNK`] samples.
 pub struct FlexionRun<'m> {
     model: &'m Model,
     next: usize,
     k_prev: PerKnee<Vector2<f64>>,
     condyle: Option<CondyleTrack>,
+    checks: bool,
 }
 
 impl<'m> FlexionRun<'m> {
-    /// A run from the first sample; `with_condyle` also follows the Model 3 contact
-    /// (integrated at nodes [`CONDYLE_NODE_DT`] apart, cubic Hermite dense output in between).
+    /// A run from the first sample, with the loads and the self-checks; `with_condyle` also
+    /// follows the Model 3 contact (integrated at nodes [`CONDYLE_NODE_DT`] apart, cubic
+    /// Hermite dense output in between).
     pub fn new(model: &'m Model, with_condyle: bool) -> Result<Self, RunError> {
+        Self::with_options(
+            model,
+            RunOptions {
+                condyle: with_condyle,
+                checks: true,
+            },
+        )
+    }
+
+    /// A run with the given options.
+    pub fn with_options(model: &'m Model, options: RunOptions) -> Result<Self, RunError> {
         let k_prev = PerKnee::try_from_fn(|c| initial_knee(model, c))?;
-        let condyle = if with_condyle {
+        let condyle = if options.condyle {
             Some(CondyleTrack::new(model, condyle_stride(model))?)
         } else {
             None
@@ -133,6 +176,7 @@ impl<'m> FlexionRun<'m> {
             next: 0,
             k_prev,
             condyle,
+            checks: options.checks,
         })
     }
 
@@ -164,13 +208,14 @@ impl<'m> FlexionRun<'m> {
         let m = self.model;
         let index = self.next;
         let motion = m.motion_at(index);
+        let checks = self.checks;
         let cases = PerKnee::try_from_fn(|c| {
             let dyad = &m.dyads[c];
             let near = match dyad.assembly {
                 Assembly::Continuity => self.k_prev[c],
-                Assembly::NearestCi => Vector2::zeros(),
+                Assembly::NearestCi => dyad.k_fit,
             };
-            let s = inverse_dynamics(&m.calf, &m.knees[c], dyad, &motion, near)
+            let s = inverse_dynamics(&m.calf, &m.knees[c], dyad, &motion, near, checks)
                 .map_err(|u| crate::model::unreachable(dyad, c, &motion, u))?;
             self.k_prev[c] = s.dyad.k;
             Ok::<_, InputError>(s)
@@ -183,6 +228,7 @@ impl<'m> FlexionRun<'m> {
         Ok(FlexionSample {
             index,
             motion,
+            stance: m.motion.stance_at(motion.t),
             cases,
             condyle,
         })
@@ -243,30 +289,38 @@ pub fn drive(
     Ok(summary)
 }
 
-/// K at the first sample, traced by continuity back from the fitting (K = Ci at θ_align).
+/// Largest step of θ on the quasi-static fitting path [rad].
+const FITTING_STEP: f64 = 0.25 * std::f64::consts::PI / 180.0;
+
+/// K at the first sample: the exoskeleton is strapped on at θ_align with K at K_fit, then the
+/// knee moves quasi-statically to the motion's first angle and K follows by continuity
+/// (MOTION.md §2).
 fn initial_knee(m: &Model, case: KneeCase) -> Result<Vector2<f64>, InputError> {
     let dyad = &m.dyads[case];
-    let mut k = Vector2::zeros();
     if dyad.assembly == Assembly::NearestCi {
-        return Ok(k);
+        return Ok(dyad.k_fit);
     }
-    let i_align = m.sample_index(m.profile.time_at(m.theta_align));
-    for i in (0..=i_align).rev() {
-        let motion = m.motion_at(i);
-        let ks = crate::knee::KneeModel::state(&m.knees[case], &motion);
+    let first = m.motion_at(0);
+    let steps = ((first.theta - m.theta_align).abs() / FITTING_STEP)
+        .ceil()
+        .max(1.0) as usize;
+    let mut k = dyad.k_fit;
+    for j in 0..=steps {
+        let theta = m.theta_align + (first.theta - m.theta_align) * j as f64 / steps as f64;
+        let b = m.calf_pin_at(case, theta);
         k = dyad
-            .assemble(ks.o, k)
-            .map_err(|u| crate::model::unreachable(dyad, case, &motion, u))?
+            .assemble(b, k)
+            .map_err(|u| {
+                let posture = Motion { theta, ..first };
+                crate::model::unreachable(dyad, case, &posture, u)
+            })?
             .k;
     }
     Ok(k)
 }
 
 /// Two exporters fed the same results.
-pub struct Tee<'a, R: ?Sized>(
-    pub &'a mut dyn Exporter<R>,
-    pub &'a mut dyn Exporter<R>,
-);
+pub struct Tee<'a, R: ?Sized>(pub &'a mut dyn Exporter<R>, pub &'a mut dyn Exporter<R>);
 
 impl<R: ?Sized> Exporter<R> for Tee<'_, R> {
     fn export(&mut self, item: &R) -> Result<(), RunError> {

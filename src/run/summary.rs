@@ -144,8 +144,10 @@ impl FlexionSummary {
                     sum.peak_abs_f_theta_exo = sum.peak_abs_f_theta_exo.max(e.loads.f_theta.abs());
                     sum.peak_abs_tau_a_exo = sum.peak_abs_tau_a_exo.max(e.loads.tau_a.abs());
                     sum.max_condition = sum.max_condition.max(e.condition);
-                    sum.max_residual = sum.max_residual.max(e.residual[0].max(e.residual[1]));
-                    sum.max_power_residual = sum.max_power_residual.max(e.power_residual.abs());
+                    if let Some(c) = &e.check {
+                        sum.max_residual = sum.max_residual.max(c.residual[0].max(c.residual[1]));
+                        sum.max_power_residual = sum.max_power_residual.max(c.power_residual.abs());
+                    }
                 }
                 Err(_) => sum.singular_samples += 1,
             }

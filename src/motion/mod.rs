@@ -1,0 +1,305 @@
+//! Measured motions (MOTION.md §3–5): an OpenSim storage file (`.mot`, `.sto`) or CSV read,
+//! its knee and thigh angles low-passed with a zero-lag Butterworth filter and interpolated with
+//! a not-a-knot cubic spline, exactly as SciPy's `butter`, `filtfilt` and `CubicSpline` do, so
+//! that θ(t), θ̇, θ̈ and ψ(t), ψ̇, ψ̈ are the spline's analytic derivatives; and, from an optional
+//! ground reaction file, which samples are stance.
+//!
+//! The whole file is filtered and splined; the time window selects the part that is simulated,
+//! so the window's ends are not the filter's ends.
+
+pub mod error;
+pub mod filter;
+pub mod spline;
+pub mod stance;
+pub mod storage;
+
+use std::path::{Path, PathBuf};
+
+pub use error::MotionError;
+use spline::CubicSpline;
+use stance::Stance;
+use storage::Table;
+
+use crate::trajectory::{Motion, Side, TrapezoidalProfile};
+
+/// Which sign of the knee column is flexion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KneeSign {
+    /// The sign of the sample with the largest |value| (OpenSim's gait2354/2392 count flexion
+    /// negative, other models positive).
+    #[default]
+    Auto,
+    /// Flexion positive.
+    Positive,
+    /// Flexion negative.
+    Negative,
+}
+
+/// The unit of a file's angle columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AngleUnit {
+    /// The storage header's `inDegrees` (degrees when it does not say, and for CSV).
+    #[default]
+    Auto,
+    Degrees,
+    Radians,
+}
+
+/// What to read from a motion file and how (the `[motion]` table).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotionSettings {
+    pub file: PathBuf,
+    pub knee_column: String,
+    /// Columns summed into the thigh angle ψ; None: `hip_flexion_<side>` plus `pelvis_tilt`
+    /// where the file has both; empty: the constant `thigh_angle` [rad].
+    pub thigh_columns: Option<Vec<String>>,
+    pub thigh_angle: f64,
+    pub knee_sign: KneeSign,
+    pub angle_unit: AngleUnit,
+    /// The time window [s]; None: the file's first / last sample.
+    pub from: Option<f64>,
+    pub to: Option<f64>,
+    pub filter_order: usize,
+    /// 0: no filtering.
+    pub cutoff_hz: f64,
+    /// Ground reactions for stance: file, column, threshold [N].
+    pub grf: Option<(PathBuf, String, f64)>,
+}
+
+/// The raw samples of the window, for the recordings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawSamples {
+    pub t: Vec<f64>,
+    /// θ with flexion positive [rad].
+    pub theta: Vec<f64>,
+    /// ψ [rad] (None: the constant thigh angle).
+    pub psi: Option<Vec<f64>>,
+}
+
+/// A measured motion, ready to be sampled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredMotion {
+    pub settings: MotionSettings,
+    theta: CubicSpline,
+    psi: Option<CubicSpline>,
+    /// The flexion sign used: +1 or −1 times the knee column.
+    pub sign: f64,
+    /// The thigh columns summed (empty: constant ψ).
+    pub thigh_columns: Vec<String>,
+    /// The file's sampling rate [Hz].
+    pub sample_rate_hz: f64,
+    /// Whether the file's angles were read as degrees.
+    pub in_degrees: bool,
+    /// First and last sample time of the window [s].
+    pub window: (f64, f64),
+    pub raw: RawSamples,
+    pub stance: Option<Stance>,
+}
+
+/// `hip_flexion_r` for a knee column ending in `_r` (and `_l`), else `hip_flexion_r`.
+fn default_hip(knee_column: &str) -> &'static str {
+    if knee_column.ends_with("_l") {
+        "hip_flexion_l"
+    } else {
+        "hip_flexion_r"
+    }
+}
+
+impl MeasuredMotion {
+    /// Reads, filters and splines a motion file (and the ground reactions, if given).
+    pub fn load(settings: &MotionSettings) -> Result<Self, MotionError> {
+        let table = storage::read_table(&settings.file)?;
+        Self::from_table(settings, &table)
+    }
+
+    /// The same from an already parsed table.
+    pub fn from_table(settings: &MotionSettings, table: &Table) -> Result<Self, MotionError> {
+        let time = table.time()?.to_vec();
+        let knee = table.column(&settings.knee_column)?;
+        let thigh_columns: Vec<String> = match &settings.thigh_columns {
+            Some(c) => c.clone(),
+            None => {
+                let hip = default_hip(&settings.knee_column);
+                if table.column_index(hip).is_some() && table.column_index("pelvis_tilt").is_some()
+                {
+                    vec![hip.to_owned(), "pelvis_tilt".to_owned()]
+                } else {
+                    Vec::new()
+                }
+            }
+        };
+        let thigh: Vec<&[f64]> = thigh_columns
+            .iter()
+            .map(|c| table.column(c))
+            .collect::<Result<_, _>>()?;
+        let in_degrees = match settings.angle_unit {
+            AngleUnit::Auto => table.in_degrees.unwrap_or(true),
+            AngleUnit::Degrees => true,
+            AngleUnit::Radians => false,
+        };
+        let to_rad = |v: f64| if in_degrees { v.to_radians() } else { v };
+        let sign = match settings.knee_sign {
+            KneeSign::Positive => 1.0,
+            KneeSign::Negative => -1.0,
+            KneeSign::Auto => {
+                let largest = knee
+                    .iter()
+                    .copied()
+                    .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                    .unwrap_or(1.0);
+                if largest < 0.0 { -1.0 } else { 1.0 }
+            }
+        };
+        let sample_rate_hz = table.sample_rate_hz()?;
+        if settings.cutoff_hz > 0.0 {
+            table.require_rows(
+                filter::min_samples(settings.filter_order),
+                &format!(
+                    "the order-{} zero-lag Butterworth filter (filtfilt pads {} samples at each end)",
+                    settings.filter_order,
+                    filter::padlen(settings.filter_order)
+                ),
+            )?;
+        } else {
+            table.require_rows(2, "the cubic spline")?;
+        }
+        let lowpass = |x: Vec<f64>| {
+            filter::lowpass_filtfilt(
+                &x,
+                settings.filter_order,
+                settings.cutoff_hz,
+                sample_rate_hz,
+            )
+        };
+        let theta_raw: Vec<f64> = knee.iter().map(|v| to_rad(sign * v)).collect();
+        let theta = CubicSpline::new(&time, &lowpass(theta_raw.clone())?)?;
+        let psi_raw: Option<Vec<f64>> = (!thigh.is_empty()).then(|| {
+            (0..time.len())
+                .map(|i| to_rad(thigh.iter().map(|c| c[i]).sum::<f64>()))
+                .collect()
+        });
+        let psi = match &psi_raw {
+            Some(p) => Some(CubicSpline::new(&time, &lowpass(p.clone())?)?),
+            None => None,
+        };
+        let (start, end) = table.span()?;
+        let (from, to) = (settings.from.unwrap_or(start), settings.to.unwrap_or(end));
+        let windowed = table.window(from, to)?;
+        windowed.require_rows(2, "a motion window")?;
+        let wt = windowed.time()?;
+        let window = (wt[0], wt[wt.len() - 1]);
+        let first = time.partition_point(|t| *t < window.0);
+        let n = wt.len();
+        let raw = RawSamples {
+            t: wt.to_vec(),
+            theta: theta_raw[first..first + n].to_vec(),
+            psi: psi_raw.map(|p| p[first..first + n].to_vec()),
+        };
+        let stance = match &settings.grf {
+            Some((file, column, threshold)) => {
+                let s = Stance::new(&storage::read_table(file)?, column, *threshold)?;
+                s.check_covers(window.0, window.1)?;
+                Some(s)
+            }
+            None => None,
+        };
+        Ok(Self {
+            settings: settings.clone(),
+            theta,
+            psi,
+            sign,
+            thigh_columns,
+            sample_rate_hz,
+            in_degrees,
+            window,
+            raw,
+            stance,
+        })
+    }
+
+    /// θ, θ̇, θ̈ and ψ, ψ̇, ψ̈ at time t (the splines' analytic derivatives).
+    pub fn at(&self, t: f64) -> Motion {
+        let (theta, omega, alpha) = self.theta.eval(t);
+        let (psi, psi_dot, psi_ddot) = match &self.psi {
+            Some(s) => s.eval(t),
+            None => (self.settings.thigh_angle, 0.0, 0.0),
+        };
+        Motion {
+            t,
+            theta,
+            omega,
+            alpha,
+            psi,
+            psi_dot,
+            psi_ddot,
+        }
+    }
+
+    /// Whether the foot is in stance at t (None without ground reactions).
+    pub fn stance_at(&self, t: f64) -> Option<bool> {
+        self.stance.as_ref().map(|s| s.stance_at(t))
+    }
+
+    /// The file, as given.
+    pub fn file(&self) -> &Path {
+        &self.settings.file
+    }
+}
+
+/// Where θ(t) and ψ(t) come from: the paper's trapezoid or a measured motion.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MotionSource {
+    Trapezoid(TrapezoidalProfile),
+    Measured(std::sync::Arc<MeasuredMotion>),
+}
+
+impl MotionSource {
+    /// The motion at time t.
+    pub fn at(&self, t: f64) -> Motion {
+        match self {
+            Self::Trapezoid(p) => p.at(t),
+            Self::Measured(m) => m.at(t),
+        }
+    }
+
+    /// The motion at t with the chosen one-sided θ̈ where the trapezoid switches phase
+    /// (a measured motion is smooth).
+    pub fn at_side(&self, t: f64, side: Side) -> Motion {
+        match self {
+            Self::Trapezoid(p) => p.at_side(t, side),
+            Self::Measured(m) => m.at(t),
+        }
+    }
+
+    /// First and last time [s].
+    pub fn span(&self) -> (f64, f64) {
+        match self {
+            Self::Trapezoid(p) => (0.0, p.duration()),
+            Self::Measured(m) => m.window,
+        }
+    }
+
+    /// Stance at t (None: unknown, no ground reactions).
+    pub fn stance_at(&self, t: f64) -> Option<bool> {
+        match self {
+            Self::Trapezoid(_) => None,
+            Self::Measured(m) => m.stance_at(t),
+        }
+    }
+
+    /// The trapezoid, if this is one.
+    pub fn trapezoid(&self) -> Option<&TrapezoidalProfile> {
+        match self {
+            Self::Trapezoid(p) => Some(p),
+            Self::Measured(_) => None,
+        }
+    }
+
+    /// The measured motion, if this is one.
+    pub fn measured(&self) -> Option<&MeasuredMotion> {
+        match self {
+            Self::Trapezoid(_) => None,
+            Self::Measured(m) => Some(m),
+        }
+    }
+}
