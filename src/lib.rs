@@ -23,6 +23,8 @@ pub mod output;
 pub mod params;
 pub mod planar;
 pub mod run;
+pub mod series;
+pub mod style;
 pub mod summary;
 pub mod sweep;
 pub mod trajectory;

@@ -151,6 +151,15 @@ impl Params {
         out
     }
 
+    /// Sets one key from a TOML value (what a binding passes: a float, an integer, a string, an
+    /// array), with the same checks and messages as a parameter file.
+    pub fn set_toml(&mut self, key: &str, value: &toml::Value) -> Result<(), InputError> {
+        let path = resolve_key(key)?;
+        let f = field(path).expect("resolved");
+        (f.set)(self, from_toml(f, value)?);
+        Ok(())
+    }
+
     /// Sets one key (`section.key`, a unique leaf name or an alias) from a TOML value literal
     /// as typed on the command line (`0.5`, `1e-3`, `model3`, `[1, 2]`).
     pub fn set(&mut self, key: &str, literal: &str) -> Result<(), InputError> {

@@ -4,7 +4,7 @@
 use rerun::RecordingStream;
 
 use super::colour;
-use super::style::Rgb;
+use crate::style::Rgb;
 
 /// Width and height of the chart area in scene units.
 const W: f64 = 100.0;

@@ -3,10 +3,10 @@
 use super::blueprint::{self as bp, Node};
 use super::entities::{CondylePart, PARAMETERS, SchemaEntry, condyle_path, condyle_schema, entry};
 use super::flexion::{log_condyle_rows, log_condyle_static};
-use super::style::{self, Rgb};
 use super::{Out, Timelines, colour, robust_range, send_rows, style_series};
 use crate::contact::{ContactSample, PaperModel};
 use crate::model::{ContactResults, Model};
+use crate::style::{self, Rgb};
 
 /// Which colour a series takes: its model's, or (for Model 3, Fig. 4) rolling or sliding.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

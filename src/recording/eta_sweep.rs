@@ -9,13 +9,13 @@
 use super::blueprint::{self as bp, Node};
 use super::chart::{ChartSeries, log_chart};
 use super::entities::{FLIP, PARAMETERS, SchemaEntry, entry, subtree, timeline};
-use super::style;
 use super::{Out, Timelines, robust_range, style_series};
 use crate::dynamics::LOAD_COMPONENTS as LOADS;
 use crate::error::RunError;
 use crate::knee::{KneeCase, PerKnee};
 use crate::model::Model;
 use crate::run::{CaseSummary, Exporter, FlexionSample, FlexionSummary};
+use crate::style;
 use crate::summary::PAPER_ZERO_CROSSING;
 use crate::sweep::PointResult;
 

@@ -9,13 +9,14 @@ use super::entities::{
     CondylePart, FLIP, LegPart, PARAMETERS, SchemaEntry, condyle_path, condyle_schema, entry,
     leg_path, leg_root, subtree,
 };
-use super::style::{self, Rgb};
 use super::{Out, Timelines, colour, robust_range, send_rows, strip, style_series};
 use crate::contact::{ContactModel, ContactSample, Snapshot};
 use crate::error::RunError;
 use crate::knee::KneeCase;
 use crate::model::Model;
 use crate::run::{Exporter, FlexionSample};
+use crate::series::{Plot, Series, paper_series};
+use crate::style::{self, Rgb};
 
 /// Root of the leg scenes.
 pub const SCENE: &str = "scene";
@@ -30,186 +31,9 @@ const CONDYLE_PARTS: [CondylePart; 5] = [
     CondylePart::Snapshots,
 ];
 
-/// How a series reads its value from a sample (None: missing there).
-type Getter = Box<dyn Fn(&FlexionSample) -> Option<f64>>;
-
-/// The plot a series is shown in: the blueprint builds every time-series view from the series
-/// tagged with its plot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Plot {
-    Theta,
-    Omega,
-    Alpha,
-    /// r, ṙ, r̈ (Fig. 5).
-    Radial(usize),
-    /// f_r, f_θ, τ_a (Fig. 7a–c), by the index of [`LOADS`].
-    Load(usize),
-    Bend,
-    Condition,
-    NewtonEulerResidual,
-    PowerResidual,
-    ContactSpeeds,
-}
-
-/// A scalar series: entity path, display name, colour, width, unit, plot and how to read it.
-pub struct Series {
-    pub path: String,
-    name: String,
-    colour: Rgb,
-    width: f32,
-    pub unit: &'static str,
-    pub plot: Plot,
-    get: Getter,
-}
-
-/// Appearance of a series: display name, colour, line width.
-struct Look(String, Rgb, f32);
-
-fn series(
-    path: String,
-    Look(name, colour, width): Look,
-    unit: &'static str,
-    plot: Plot,
-    get: impl Fn(&FlexionSample) -> Option<f64> + 'static,
-) -> Series {
-    Series {
-        path,
-        name,
-        colour,
-        width,
-        unit,
-        plot,
-        get: Box::new(get),
-    }
-}
-
-use crate::dynamics::LOAD_COMPONENTS as LOADS;
-
-/// Number of scalar series per sample (for size estimates).
-pub fn series_per_sample() -> usize {
-    all_series().len()
-}
-
-/// Every scalar series of the file, in logging order.
-pub fn all_series() -> Vec<Series> {
-    type MotionGet = fn(&crate::trajectory::Motion) -> f64;
-    let trajectory: [(&str, &str, &str, Plot, MotionGet); 3] = [
-        ("theta", "θ", "deg", Plot::Theta, |m| m.theta),
-        ("omega", "θ̇", "deg/s", Plot::Omega, |m| m.omega),
-        ("alpha", "θ̈", "deg/s²", Plot::Alpha, |m| m.alpha),
-    ];
-    let mut v: Vec<Series> = trajectory
-        .into_iter()
-        .map(|(name, symbol, unit, plot, get)| {
-            series(
-                format!("trajectory/{name}"),
-                Look(symbol.into(), style::TRAJECTORY, 2.0),
-                unit,
-                plot,
-                move |s| Some(get(&s.motion).to_degrees()),
-            )
-        })
-        .collect();
-    // r, ṙ, r̈ of each knee, logged in mm (Fig. 5).
-    type KneeGet = fn(&crate::knee::KneeState) -> f64;
-    let knee: [(&str, &str, &str, KneeGet); 3] = [
-        ("r", "r", "mm", |k| k.r),
-        ("r_dot", "ṙ", "mm/s", |k| k.r_dot),
-        ("r_ddot", "r̈", "mm/s²", |k| k.r_ddot),
-    ];
-    for c in KneeCase::ALL {
-        let (k, col) = (c.key(), style::case_colour(c, true));
-        for (j, (name, symbol, unit, get)) in knee.into_iter().enumerate() {
-            v.push(series(
-                format!("knee/{k}/{name}"),
-                Look(format!("{} {symbol}", c.label()), col, 2.0),
-                unit,
-                Plot::Radial(j),
-                move |s| Some(get(&s.case(c).knee) * 1e3),
-            ));
-        }
-    }
-    for (j, (name, unit, get)) in LOADS.into_iter().enumerate() {
-        for c in KneeCase::ALL {
-            for exo in [true, false] {
-                let path = format!(
-                    "forces/{name}/{}/{}",
-                    c.key(),
-                    if exo { "exo" } else { "no_exo" }
-                );
-                let look = Look(
-                    style::case_name(c, exo),
-                    style::case_colour(c, exo),
-                    style::case_width(exo),
-                );
-                v.push(series(path, look, unit, Plot::Load(j), move |s| {
-                    let cs = s.case(c);
-                    if exo {
-                        cs.exo.as_ref().ok().map(|e| get(&e.loads))
-                    } else {
-                        Some(get(&cs.no_exo))
-                    }
-                }));
-            }
-        }
-    }
-    for c in KneeCase::ALL {
-        let (k, l, col) = (c.key(), c.label(), style::case_colour(c, true));
-        v.push(series(
-            format!("exo/{k}/bend_deg"),
-            Look(format!("{l} bend"), col, 2.0),
-            "deg",
-            Plot::Bend,
-            move |s| Some(s.case(c).dyad.bend.to_degrees()),
-        ));
-        v.push(series(
-            format!("exo/{k}/condition"),
-            Look(format!("{l} condition"), col, 2.0),
-            "1",
-            Plot::Condition,
-            move |s| s.case(c).exo.as_ref().ok().map(|e| e.condition),
-        ));
-        v.push(series(
-            format!("diagnostics/{k}/newton_euler_residual"),
-            Look(format!("{l} Newton–Euler residual"), col, 1.5),
-            "N",
-            Plot::NewtonEulerResidual,
-            move |s| {
-                let e = s.case(c).exo.as_ref().ok()?;
-                e.check.map(|k| k.residual[0].max(k.residual[1]))
-            },
-        ));
-        v.push(series(
-            format!("diagnostics/{k}/power_residual"),
-            Look(format!("{l} power residual"), col, 1.5),
-            "W",
-            Plot::PowerResidual,
-            move |s| {
-                let e = s.case(c).exo.as_ref().ok()?;
-                e.check.map(|k| k.power_residual)
-            },
-        ));
-    }
-    v.push(series(
-        "contact/v_roll".into(),
-        Look("v_roll".into(), style::ROLL, 2.0),
-        "mm/s",
-        Plot::ContactSpeeds,
-        |s| s.condyle.map(|c| c.v_roll(s.motion.omega)),
-    ));
-    v.push(series(
-        "contact/v_slide".into(),
-        Look("v_slide".into(), style::SLIDE, 2.0),
-        "mm/s",
-        Plot::ContactSpeeds,
-        |s| s.condyle.map(|c| c.v_slide(s.motion.omega)),
-    ));
-    v
-}
-
 /// The file's entities: the series, the leg scenes, the condyle scene, the parameters.
 pub fn schema() -> Vec<SchemaEntry> {
-    let mut v: Vec<SchemaEntry> = all_series()
+    let mut v: Vec<SchemaEntry> = paper_series()
         .into_iter()
         .map(|s| entry(s.path, "Scalars", s.unit))
         .collect();
@@ -433,7 +257,7 @@ impl<'a> FlexionWriter<'a> {
             model,
             "flexion.rrd, trapezoidal flexion (Secs. 2, 4-6)",
         )?;
-        let series = all_series();
+        let series = paper_series();
         for s in &series {
             style_series(rec, &s.path, &s.name, s.colour, s.width)?;
         }
@@ -552,7 +376,7 @@ fn layout(model: &Model, series: &[Series], shown: &[FlexionSample]) -> Node {
         ]),
         bp::tabs(vec![
             bp::horizontal(
-                (0..LOADS.len())
+                (0..crate::dynamics::LOAD_COMPONENTS.len())
                     .map(|j| plot_view(series, loads[j], Plot::Load(j), Some(shown)))
                     .collect(),
             )

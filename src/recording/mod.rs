@@ -12,7 +12,6 @@ pub mod contact;
 pub mod entities;
 pub mod eta_sweep;
 pub mod flexion;
-pub mod style;
 pub mod sweep;
 
 use std::cell::RefCell;
@@ -263,7 +262,7 @@ impl Out {
                         &self.rec,
                         &path,
                         &format!("{} {}", c.label(), q.name),
-                        style::case_colour(c, true),
+                        crate::style::case_colour(c, true),
                         2.0,
                     )?;
                 }
@@ -337,7 +336,7 @@ pub fn style_series(
     rec: &RecordingStream,
     path: &str,
     name: &str,
-    colour: style::Rgb,
+    colour: crate::style::Rgb,
     width: f32,
 ) -> anyhow::Result<()> {
     rec.log_static(
@@ -406,7 +405,9 @@ fn size_model(model: &Model, kinds: &[RecordingKind]) -> (f64, f64) {
             RecordingKind::Contact => {
                 fixed += CONTACT_BYTES_PER_ANGLE * model.contact.thetas.len() as f64
             }
-            RecordingKind::Flexion => per += flexion::series_per_sample() as f64 * BYTES_PER_SCALAR,
+            RecordingKind::Flexion => {
+                per += crate::series::flexion_series(model).len() as f64 * BYTES_PER_SCALAR
+            }
             RecordingKind::EtaSweep => {
                 per += model.eta_sweep.len() as f64
                     * eta_sweep::SERIES_PER_RUN as f64
@@ -478,7 +479,7 @@ fn vec2(p: nalgebra::Vector2<f64>) -> glam::Vec2 {
     glam::Vec2::new(p.x as f32, p.y as f32)
 }
 
-fn colour(c: style::Rgb) -> rerun::Color {
+fn colour(c: crate::style::Rgb) -> rerun::Color {
     rerun::Color::from_rgb(c[0], c[1], c[2])
 }
 

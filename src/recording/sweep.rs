@@ -7,12 +7,12 @@
 
 use super::blueprint as bp;
 use super::entities::{PARAMETERS, timeline};
-use super::style;
 use super::{Out, Timelines, style_series};
 use crate::dynamics::LOAD_COMPONENTS as LOADS;
 use crate::error::RunError;
 use crate::knee::KneeCase;
 use crate::run::{Exporter, FlexionSummary};
+use crate::style;
 use crate::sweep::PointResult;
 
 const SUMMARY: &str = "sweep/summary";

@@ -1,4 +1,5 @@
-//! Names and colours used in every view, so a case looks the same everywhere.
+//! Names and colours used in every view (the recordings, the README's figures), so a case
+//! looks the same everywhere.
 
 use crate::contact::PaperModel;
 use crate::knee::KneeCase;
@@ -55,3 +56,7 @@ pub const SLIDE: Rgb = [255, 127, 14];
 pub const TRAJECTORY: Rgb = [180, 180, 180];
 /// Colour of the r(θ) derived from Model 3 (the BJK's).
 pub const R_DERIVED: Rgb = [31, 119, 180];
+/// Colour of the thigh angle ψ.
+pub const THIGH: Rgb = [140, 200, 140];
+/// Colour of the stance indicator.
+pub const STANCE: Rgb = [230, 180, 60];
