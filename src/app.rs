@@ -60,6 +60,28 @@ pub fn write_recordings(
     Ok(files)
 }
 
+/// Writes a measured motion's recording `dir/NAME.rrd` (laid out like `flexion.rrd`, the leg in
+/// the world frame); returns the file and, with `capture`, every scalar it received.
+pub fn write_motion_recording(
+    model: &Model,
+    dir: &Path,
+    name: &str,
+    capture: bool,
+) -> Result<(PathBuf, Vec<CapturedRow>), RunError> {
+    let file = format!("{name}.rrd");
+    let out = Out::create(
+        dir,
+        &file,
+        recording::motion_recording_id(model, &file),
+        capture,
+    )?;
+    let snapshots = flexion_snapshots(model)?;
+    let mut w =
+        FlexionWriter::new(&out, model, &snapshots).map_err(|e| out.error(format!("{e:#}")))?;
+    drive(FlexionRun::new(model, true)?, &mut [&mut w])?;
+    out.finish()
+}
+
 /// Model 3's outline snapshots within the trajectory's range (for the condyle scene).
 fn flexion_snapshots(model: &Model) -> Result<Vec<crate::contact::Snapshot>, InputError> {
     let (lo, hi) = (0..model.grid.len())

@@ -61,6 +61,99 @@ pub struct ParamArgs {
     /// Source of the BJK's r(θ).
     #[arg(long, value_enum)]
     pub r_source: Option<RSourceArg>,
+    #[command(flatten)]
+    pub motion: MotionArgs,
+}
+
+/// A measured motion instead of the trapezoid (the `[motion]` keys; MOTION.md).
+#[derive(Debug, Args, Clone, Default)]
+pub struct MotionArgs {
+    /// Measured motion: an OpenSim storage file (.mot, .sto) or CSV (= --set motion.file=...).
+    #[arg(long, value_name = "FILE", help_heading = "Measured motion")]
+    pub motion: Option<PathBuf>,
+    /// The knee angle's column (default knee_angle_r).
+    #[arg(long, value_name = "NAME", help_heading = "Measured motion")]
+    pub knee_column: Option<String>,
+    /// Columns summed into the thigh angle, comma-separated ("" for a constant thigh angle;
+    /// default hip_flexion_r,pelvis_tilt where the file has both).
+    #[arg(long, value_name = "A,B", help_heading = "Measured motion")]
+    pub thigh_columns: Option<String>,
+    /// Which sign of the knee column is flexion: auto, 1 or -1.
+    #[arg(
+        long,
+        value_name = "SIGN",
+        allow_hyphen_values = true,
+        help_heading = "Measured motion"
+    )]
+    pub knee_sign: Option<String>,
+    /// Start of the time window [s].
+    #[arg(
+        long,
+        value_name = "S",
+        allow_hyphen_values = true,
+        help_heading = "Measured motion"
+    )]
+    pub from: Option<f64>,
+    /// End of the time window [s].
+    #[arg(
+        long,
+        value_name = "S",
+        allow_hyphen_values = true,
+        help_heading = "Measured motion"
+    )]
+    pub to: Option<f64>,
+    /// Order of the zero-lag Butterworth low-pass (default 4).
+    #[arg(long, value_name = "N", help_heading = "Measured motion")]
+    pub filter_order: Option<i64>,
+    /// Cutoff of the low-pass [Hz] (default 6; 0 turns it off).
+    #[arg(long, value_name = "HZ", help_heading = "Measured motion")]
+    pub cutoff: Option<f64>,
+    /// Constant thigh angle from the downward vertical when no thigh column is used [deg].
+    #[arg(
+        long,
+        value_name = "DEG",
+        allow_hyphen_values = true,
+        help_heading = "Measured motion"
+    )]
+    pub thigh_angle: Option<f64>,
+    /// Ground reaction file (OpenSim .mot): stance where its vertical force exceeds the
+    /// threshold.
+    #[arg(long, value_name = "FILE", help_heading = "Measured motion")]
+    pub grf: Option<PathBuf>,
+    /// The vertical force's column (default ground_force_vy).
+    #[arg(long, value_name = "NAME", help_heading = "Measured motion")]
+    pub grf_column: Option<String>,
+    /// Stance threshold [N] (default 20).
+    #[arg(long, value_name = "N", help_heading = "Measured motion")]
+    pub stance_threshold: Option<f64>,
+}
+
+impl MotionArgs {
+    /// The flags as (key, literal) pairs for [`Params::set`].
+    fn assignments(&self) -> Vec<(&'static str, String)> {
+        let path = |p: &PathBuf| p.display().to_string();
+        let num = |v: f64| format!("{v:?}");
+        [
+            ("motion.file", self.motion.as_ref().map(path)),
+            ("motion.knee_column", self.knee_column.clone()),
+            ("motion.thigh_columns", self.thigh_columns.clone()),
+            ("motion.knee_sign", self.knee_sign.clone()),
+            ("motion.from_s", self.from.map(num)),
+            ("motion.to_s", self.to.map(num)),
+            (
+                "motion.filter_order",
+                self.filter_order.map(|v| v.to_string()),
+            ),
+            ("motion.cutoff_hz", self.cutoff.map(num)),
+            ("motion.thigh_angle_deg", self.thigh_angle.map(num)),
+            ("motion.grf_file", self.grf.as_ref().map(path)),
+            ("motion.grf_column", self.grf_column.clone()),
+            ("motion.stance_threshold_n", self.stance_threshold.map(num)),
+        ]
+        .into_iter()
+        .filter_map(|(k, v)| v.map(|v| (k, v)))
+        .collect()
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -82,6 +175,9 @@ pub struct RecordArgs {
     /// Also write every logged scalar as CSV into DIR (for checks of what the files hold).
     #[arg(long, value_name = "DIR")]
     pub export_csv: Option<PathBuf>,
+    /// With --motion: the recording's name, NAME.rrd (default: the motion file's stem).
+    #[arg(long, value_name = "NAME")]
+    pub name: Option<String>,
 }
 
 #[derive(Debug, Args)]
@@ -155,6 +251,9 @@ impl ParamArgs {
                 },
             )?;
         }
+        for (k, v) in self.motion.assignments() {
+            p.set(k, &v)?;
+        }
         Ok(p)
     }
 
@@ -180,7 +279,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Record(a) => record(&a),
         Command::Summary(a) => {
             let model = a.model()?;
-            print_out(&crate::summary::compute(&model)?.to_string())
+            if model.motion.measured().is_some() {
+                print_out(&crate::summary::motion::compute(&model)?.to_string())
+            } else {
+                print_out(&crate::summary::compute(&model)?.to_string())
+            }
         }
         Command::Params(a) => {
             let p = a.resolve()?;
@@ -226,14 +329,48 @@ fn print_out(text: &str) -> anyhow::Result<()> {
 
 fn record(a: &RecordArgs) -> anyhow::Result<()> {
     let model = a.params.model()?;
-    let kinds = kinds(&a.only);
+    // A measured motion's recording, plus whatever --only asks for (flexion.rrd is the
+    // trapezoid's).
+    let motion_name = model.motion.measured().map(|m| {
+        a.name.clone().unwrap_or_else(|| {
+            m.file()
+                .file_stem()
+                .map_or("motion".into(), |s| s.to_string_lossy().into_owned())
+        })
+    });
+    let kinds = match motion_name {
+        Some(_) if a.only.contains(&RecordingKind::Flexion) => {
+            return Err(InputError::BadFlag {
+                flag: "only".into(),
+                value: "flexion".into(),
+                reason: "flexion.rrd is the trapezoid's recording; with --motion the motion's \
+                         recording is written instead (name it with --name)"
+                    .into(),
+            }
+            .into());
+        }
+        Some(_) => a.only.clone(),
+        None => kinds(&a.only),
+    };
     recording::check_size(&model, &kinds)?;
+    if motion_name.is_some() {
+        recording::check_size(&model, &[RecordingKind::Flexion])?;
+    }
     crate::output::check_dir(&a.out_dir)?;
     if let Some(dir) = &a.export_csv {
         crate::output::check_dir(dir)?;
     }
     crate::interrupt::install();
-    let written = crate::app::write_recordings(&model, &a.out_dir, &kinds, a.export_csv.is_some())?;
+    let capture = a.export_csv.is_some();
+    let mut written = Vec::new();
+    if let Some(name) = &motion_name {
+        written.push(crate::app::write_motion_recording(
+            &model, &a.out_dir, name, capture,
+        )?);
+    }
+    written.extend(crate::app::write_recordings(
+        &model, &a.out_dir, &kinds, capture,
+    )?);
     for (path, captured) in written {
         eprintln!("wrote {}", path.display());
         if let Some(dir) = &a.export_csv {

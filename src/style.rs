@@ -60,3 +60,5 @@ pub const R_DERIVED: Rgb = [31, 119, 180];
 pub const THIGH: Rgb = [140, 200, 140];
 /// Colour of the stance indicator.
 pub const STANCE: Rgb = [230, 180, 60];
+/// Colour of a measured motion's raw samples.
+pub const RAW: Rgb = [250, 250, 250];

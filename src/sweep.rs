@@ -174,12 +174,14 @@ pub fn point_params(base: &Params, p: &SweepPoint) -> Result<Params, InputError>
     Ok(params)
 }
 
-/// Builds and validates the model of every point before any work starts.
+/// Builds and validates the model of every point before any work starts (a measured motion is
+/// read once and shared).
 pub fn models(base: &Params, points: &[SweepPoint]) -> Result<Vec<Model>, InputError> {
+    let first = Model::new(base.clone())?;
     points
         .iter()
         .map(|p| {
-            Model::new(point_params(base, p)?).map_err(|e| InputError::BadFlag {
+            Model::new_like(point_params(base, p)?, &first).map_err(|e| InputError::BadFlag {
                 flag: "vary".into(),
                 value: describe(p),
                 reason: e.to_string(),

@@ -244,6 +244,53 @@ impl MeasuredMotion {
     pub fn file(&self) -> &Path {
         &self.settings.file
     }
+
+    /// What was read and how, in words (for the recordings' parameters and the summary).
+    pub fn describe(&self) -> String {
+        let s = &self.settings;
+        let thigh = if self.thigh_columns.is_empty() {
+            format!("constant ψ = {}°", s.thigh_angle.to_degrees())
+        } else {
+            self.thigh_columns.join(" + ")
+        };
+        let filter = if s.cutoff_hz > 0.0 {
+            format!(
+                "zero-lag Butterworth, order {}, cutoff {} Hz (scipy.signal.butter + filtfilt)",
+                s.filter_order, s.cutoff_hz
+            )
+        } else {
+            "none".to_owned()
+        };
+        let stance = match (&self.stance, &s.grf) {
+            (Some(_), Some((file, column, threshold))) => format!(
+                "{} > {threshold} N in {} (stance samples have no loads)",
+                column,
+                file.display()
+            ),
+            _ => "unknown (no ground reaction file): every sample counts".to_owned(),
+        };
+        format!(
+            "motion file: {}\nknee column: {} (flexion = {} × the column, sign {}), angles in {}\n\
+             thigh angle ψ: {thigh}\nsampling: {:.6} Hz; filter: {filter}; cubic spline (not-a-knot)\n\
+             window: {} to {} s\nstance: {stance}\n\
+             model: fixed hip, no foot contact, pelvis acceleration not modelled",
+            s.file.display(),
+            s.knee_column,
+            self.sign,
+            match s.knee_sign {
+                KneeSign::Auto => "found automatically",
+                _ => "as given",
+            },
+            if self.in_degrees {
+                "degrees"
+            } else {
+                "radians"
+            },
+            self.sample_rate_hz,
+            self.window.0,
+            self.window.1
+        )
+    }
 }
 
 /// Where θ(t) and ψ(t) come from: the paper's trapezoid or a measured motion.

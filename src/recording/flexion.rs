@@ -1,5 +1,7 @@
 //! `flexion.rrd`: the trapezoidal flexion for PJ and BJK with and without the exoskeleton
-//! (Figs. 5–7) and the Model 3 condyle driven by the same θ(t).
+//! (Figs. 5–7) and the Model 3 condyle driven by the same θ(t). A measured motion's recording
+//! (`kneesim record --motion FILE`) has the same layout, with the leg scenes in the world frame
+//! (the thigh swinging about the hip), the thigh angle, the raw samples and the stance.
 
 use nalgebra::Vector2;
 use rerun::RecordingStream;
@@ -149,21 +151,58 @@ pub(super) fn log_condyle_rows(
     Ok(())
 }
 
-/// The static part of one knee's leg scene: the thigh, and the styling of the moving parts.
-fn log_leg_static(rec: &RecordingStream, model: &Model, case: KneeCase) -> anyhow::Result<()> {
+/// Which frame the leg scenes are drawn in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SceneFrame {
+    /// The femur frame F, thigh fixed and horizontal, origin at Ci (flexion.rrd, Fig. 6).
+    Femur,
+    /// The world frame W, origin at the hip, the thigh swinging (a measured motion).
+    World,
+}
+
+impl SceneFrame {
+    /// A point of F at one sample, in the scene's frame.
+    fn point(self, model: &Model, s: &FlexionSample, p: Vector2<f64>) -> Vector2<f64> {
+        match self {
+            Self::Femur => p,
+            Self::World => {
+                let m = &s.motion;
+                crate::frame::Thigh::new(m.psi, m.psi_dot, m.psi_ddot, model.calf.hip).to_world(p)
+            }
+        }
+    }
+}
+
+/// The static part of one knee's leg scene: the thigh (in the femur frame), and the styling of
+/// the moving parts.
+fn log_leg_static(
+    rec: &RecordingStream,
+    model: &Model,
+    case: KneeCase,
+    frame: SceneFrame,
+) -> anyhow::Result<()> {
     bp::flip_y(rec, &leg_root(SCENE, case))?;
     let exo = colour(style::case_colour(case, true));
     let leg = colour(style::LEG);
     for part in LegPart::ALL {
         let path = leg_path(SCENE, case, part);
         match part {
-            LegPart::Thigh => rec.log_static(
-                path,
-                &rerun::LineStrips2D::new([[super::vec2(model.dyads[case].a), glam::Vec2::ZERO]])
-                    .with_colors([leg])
-                    .with_radii([0.012])
-                    .with_labels(["thigh"]),
-            )?,
+            LegPart::Thigh => match frame {
+                SceneFrame::Femur => rec.log_static(
+                    path,
+                    &rerun::LineStrips2D::new([[super::vec2(model.calf.hip), glam::Vec2::ZERO]])
+                        .with_colors([leg])
+                        .with_radii([0.012])
+                        .with_labels(["thigh"]),
+                )?,
+                SceneFrame::World => rec.log_static(
+                    path,
+                    &rerun::LineStrips2D::update_fields()
+                        .with_colors([leg])
+                        .with_radii([0.012])
+                        .with_labels(["thigh"]),
+                )?,
+            },
             LegPart::Calf => rec.log_static(
                 path,
                 &rerun::LineStrips2D::update_fields()
@@ -202,33 +241,42 @@ fn log_leg_rows(
     rec: &RecordingStream,
     model: &Model,
     case: KneeCase,
+    frame: SceneFrame,
     tl: &Timelines,
     samples: &[&FlexionSample],
 ) -> anyhow::Result<()> {
-    let p = super::vec2;
     let a = model.dyads[case].a;
+    let hip = model.calf.hip;
+    let p = |s: &FlexionSample, x: Vector2<f64>| super::vec2(frame.point(model, s, x));
     for part in LegPart::ALL {
         let path = leg_path(SCENE, case, part);
-        let cs = samples.iter().map(|s| s.case(case));
+        let cs = samples.iter().map(|s| (*s, s.case(case)));
+        let ci = Vector2::zeros();
         let columns = match part {
-            LegPart::Thigh | LegPart::Path => continue,
-            LegPart::Calf => rerun::LineStrips2D::new(cs.map(|c| [glam::Vec2::ZERO, p(c.knee.o)]))
+            LegPart::Path => continue,
+            LegPart::Thigh if frame == SceneFrame::Femur => continue,
+            LegPart::Thigh => rerun::LineStrips2D::new(cs.map(|(s, _)| [p(s, hip), p(s, ci)]))
+                .columns_of_unit_batches()?
+                .collect::<Vec<_>>(),
+            LegPart::Calf => rerun::LineStrips2D::new(cs.map(|(s, c)| [p(s, ci), p(s, c.knee.o)]))
                 .columns_of_unit_batches()?
                 .collect::<Vec<_>>(),
             LegPart::Mass => rerun::Points2D::update_fields()
-                .with_positions(cs.map(|c| p(c.knee.o)))
+                .with_positions(cs.map(|(s, c)| p(s, c.knee.o)))
                 .columns_of_unit_batches()?
                 .collect::<Vec<_>>(),
-            LegPart::ExoUpper => rerun::LineStrips2D::new(cs.map(|c| [p(a), p(c.dyad.k)]))
-                .columns_of_unit_batches()?
-                .collect::<Vec<_>>(),
+            LegPart::ExoUpper => {
+                rerun::LineStrips2D::new(cs.map(|(s, c)| [p(s, a), p(s, c.dyad.k)]))
+                    .columns_of_unit_batches()?
+                    .collect::<Vec<_>>()
+            }
             LegPart::ExoLower => {
-                rerun::LineStrips2D::new(cs.map(|c| [p(c.dyad.k), p(c.dyad.lower_end)]))
+                rerun::LineStrips2D::new(cs.map(|(s, c)| [p(s, c.dyad.k), p(s, c.dyad.lower_end)]))
                     .columns_of_unit_batches()?
                     .collect::<Vec<_>>()
             }
             LegPart::ExoKnee => rerun::Points2D::update_fields()
-                .with_positions(cs.map(|c| p(c.dyad.k)))
+                .with_positions(cs.map(|(s, c)| p(s, c.dyad.k)))
                 .columns_of_unit_batches()?
                 .collect::<Vec<_>>(),
         };
@@ -242,6 +290,7 @@ fn log_leg_rows(
 pub struct FlexionWriter<'a> {
     out: &'a Out,
     model: &'a Model,
+    frame: SceneFrame,
     series: Vec<Series>,
     stride: usize,
     /// The samples shown in the scenes (for the path of O and the plots' initial ranges).
@@ -249,20 +298,35 @@ pub struct FlexionWriter<'a> {
 }
 
 impl<'a> FlexionWriter<'a> {
-    /// Logs the parameters, the series' styles and the static scene parts.
+    /// Logs the parameters, the series' styles and the static scene parts; a measured motion
+    /// also gets its raw samples.
     pub fn new(out: &'a Out, model: &'a Model, snapshots: &[Snapshot]) -> anyhow::Result<Self> {
         let rec = &out.rec;
-        super::log_parameters(
-            rec,
-            model,
-            "flexion.rrd, trapezoidal flexion (Secs. 2, 4-6)",
-        )?;
-        let series = paper_series();
+        let frame = match model.motion.measured() {
+            None => {
+                super::log_parameters(
+                    rec,
+                    model,
+                    "flexion.rrd, trapezoidal flexion (Secs. 2, 4-6)",
+                )?;
+                SceneFrame::Femur
+            }
+            Some(m) => {
+                super::log_parameters(
+                    rec,
+                    model,
+                    &format!("a measured motion (MOTION.md)\n{}", m.describe()),
+                )?;
+                log_raw_samples(out, m)?;
+                SceneFrame::World
+            }
+        };
+        let series = crate::series::flexion_series(model);
         for s in &series {
             style_series(rec, &s.path, &s.name, s.colour, s.width)?;
         }
         for c in KneeCase::ALL {
-            log_leg_static(rec, model, c)?;
+            log_leg_static(rec, model, c, frame)?;
         }
         log_condyle_static(
             rec,
@@ -274,6 +338,7 @@ impl<'a> FlexionWriter<'a> {
         Ok(Self {
             out,
             model,
+            frame,
             series,
             stride: crate::run::scene_stride(model),
             shown: Vec::new(),
@@ -293,7 +358,7 @@ impl<'a> FlexionWriter<'a> {
             .collect();
         let tl = Timelines::from_samples(scene.iter().map(|s| (s.motion.t, s.motion.theta)));
         for c in KneeCase::ALL {
-            log_leg_rows(&self.out.rec, self.model, c, &tl, &scene)?;
+            log_leg_rows(&self.out.rec, self.model, c, self.frame, &tl, &scene)?;
         }
         let condyle: Vec<ContactSample> = scene.iter().filter_map(|s| s.condyle).collect();
         if condyle.len() == scene.len() {
@@ -306,7 +371,11 @@ impl<'a> FlexionWriter<'a> {
     fn end(&mut self) -> anyhow::Result<()> {
         let rec = &self.out.rec;
         for c in KneeCase::ALL {
-            let path: Vec<Vector2<f64>> = self.shown.iter().map(|s| s.case(c).knee.o).collect();
+            let path: Vec<Vector2<f64>> = self
+                .shown
+                .iter()
+                .map(|s| self.frame.point(self.model, s, s.case(c).knee.o))
+                .collect();
             rec.log_static(
                 leg_path(SCENE, c, LegPart::Path),
                 &rerun::LineStrips2D::new([strip(&path)])
@@ -314,8 +383,12 @@ impl<'a> FlexionWriter<'a> {
                     .with_radii([0.003]),
             )?;
         }
-        let layout = layout(self.model, &self.series, &self.shown);
-        bp::send(rec, super::APP_ID, 0x01, &layout, super::timeline::TIME)
+        let layout = layout(self.model, self.frame, &self.series, &self.shown);
+        let tag = match self.frame {
+            SceneFrame::Femur => 0x01,
+            SceneFrame::World => 0x05,
+        };
+        bp::send(rec, super::APP_ID, tag, &layout, super::timeline::TIME)
     }
 }
 
@@ -350,9 +423,42 @@ fn plot_view(series: &[Series], title: &str, plot: Plot, robust: Option<&[Flexio
 
 /// The blueprint: the leg scenes for BJK and PJ and the condyle side by side over tabs of
 /// plots laid out like the paper's figures.
-fn layout(model: &Model, series: &[Series], shown: &[FlexionSample]) -> Node {
-    let reach = model.dyads.bjk.l1 + model.dyads.bjk.l2 + 0.05;
-    let leg_bounds = [-0.45, 0.35, -reach.min(0.75), 0.25];
+fn layout(model: &Model, frame: SceneFrame, series: &[Series], shown: &[FlexionSample]) -> Node {
+    let leg_bounds = match frame {
+        SceneFrame::Femur => {
+            let reach = model.dyads.bjk.l1 + model.dyads.bjk.l2 + 0.05;
+            [-0.45, 0.35, -reach.min(0.75), 0.25]
+        }
+        // Everything the scene shows, with a margin.
+        SceneFrame::World => {
+            let pts = shown.iter().flat_map(|s| {
+                KneeCase::ALL.into_iter().flat_map(move |c| {
+                    let cs = s.case(c);
+                    [
+                        cs.knee.o,
+                        cs.dyad.k,
+                        cs.dyad.lower_end,
+                        Vector2::zeros(),
+                        model.calf.hip,
+                    ]
+                    .map(|p| frame.point(model, s, p))
+                })
+            });
+            let (mut b, pad) = (
+                [
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                ],
+                0.08,
+            );
+            for p in pts {
+                b = [b[0].min(p.x), b[1].max(p.x), b[2].min(p.y), b[3].max(p.y)];
+            }
+            [b[0] - pad, b[1] + pad, b[2] - pad, b[3] + pad]
+        }
+    };
     let x0 = model.contact.initial_contact_x_mm;
     let condyle_bounds = [x0 - 75.0, x0 + 55.0, -45.0, 75.0];
     let leg = |c: KneeCase| {
@@ -374,32 +480,118 @@ fn layout(model: &Model, series: &[Series], shown: &[FlexionSample]) -> Node {
                 .contents(&[&subtree(&CONDYLE.replacen(SCENE, "$origin", 1))])
                 .bounds_y_up(condyle_bounds),
         ]),
-        bp::tabs(vec![
-            bp::horizontal(
-                (0..crate::dynamics::LOAD_COMPONENTS.len())
-                    .map(|j| plot_view(series, loads[j], Plot::Load(j), Some(shown)))
-                    .collect(),
-            )
-            .named("Fig. 7 knee loads"),
-            bp::horizontal((0..3).map(|j| plot(radial[j], Plot::Radial(j))).collect())
-                .named("Fig. 5 r(θ)"),
-            bp::horizontal(vec![
-                plot("θ [deg]", Plot::Theta),
-                plot("θ̇ [deg/s]", Plot::Omega),
-                plot("θ̈ [deg/s²]", Plot::Alpha),
-                plot("Model 3 v_roll, v_slide [mm/s]", Plot::ContactSpeeds),
-            ])
-            .named("trajectory and contact"),
-            bp::horizontal(vec![
-                plot("dyad bend [deg]", Plot::Bend),
-                plot("condition number", Plot::Condition),
-                plot("Newton–Euler residual [N]", Plot::NewtonEulerResidual),
-                plot("power residual [W]", Plot::PowerResidual),
-                bp::text("parameters", PARAMETERS),
-            ])
-            .named("dyad and self-checks"),
-        ])
+        bp::tabs(
+            vec![
+                bp::horizontal(
+                    (0..crate::dynamics::LOAD_COMPONENTS.len())
+                        .map(|j| plot_view(series, loads[j], Plot::Load(j), Some(shown)))
+                        .collect(),
+                )
+                .named("Fig. 7 knee loads"),
+                bp::horizontal((0..3).map(|j| plot(radial[j], Plot::Radial(j))).collect())
+                    .named("Fig. 5 r(θ)"),
+                bp::horizontal(vec![
+                    plot("θ [deg]", Plot::Theta),
+                    plot("θ̇ [deg/s]", Plot::Omega),
+                    plot("θ̈ [deg/s²]", Plot::Alpha),
+                    plot("Model 3 v_roll, v_slide [mm/s]", Plot::ContactSpeeds),
+                ])
+                .named("trajectory and contact"),
+                bp::horizontal(vec![
+                    plot("dyad bend [deg]", Plot::Bend),
+                    plot("condition number", Plot::Condition),
+                    plot("Newton–Euler residual [N]", Plot::NewtonEulerResidual),
+                    plot("power residual [W]", Plot::PowerResidual),
+                    bp::text("parameters", PARAMETERS),
+                ])
+                .named("dyad and self-checks"),
+            ]
+            .into_iter()
+            .chain((frame == SceneFrame::World).then(|| motion_tab(series)))
+            .collect(),
+        )
         .active(0),
     ])
     .shares(&[0.5, 0.5])
+}
+
+/// A measured motion's tab: the raw samples beside the filtered angles, their rates, stance.
+fn motion_tab(series: &[Series]) -> Node {
+    let of = |p: Plot| -> Vec<String> {
+        series
+            .iter()
+            .filter(|s| s.plot == p)
+            .map(|s| s.path.clone())
+            .collect()
+    };
+    let view = |title: &str, paths: Vec<String>| {
+        bp::time_series(title, &paths.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let theta = of(Plot::Theta);
+    let thigh = of(Plot::Thigh);
+    let mut views = vec![
+        view(
+            "θ: raw samples and filtered [deg]",
+            [vec![RAW_THETA.to_owned()], theta].concat(),
+        ),
+        view(
+            "ψ: raw samples and filtered [deg]",
+            [vec![RAW_PSI.to_owned()], thigh[..1].to_vec()].concat(),
+        ),
+        view("ψ̇ [deg/s], ψ̈ [deg/s²]", thigh[1..].to_vec()),
+    ];
+    let stance = of(Plot::Stance);
+    if !stance.is_empty() {
+        views.push(view("stance (1) and swing (0)", stance));
+    }
+    bp::horizontal(views).named("measured motion")
+}
+
+/// The raw samples of a measured motion's window.
+const RAW_THETA: &str = "motion/raw/theta";
+const RAW_PSI: &str = "motion/raw/psi";
+
+/// Logs the file's samples (the window's) on `time`: θ and ψ [deg], as points.
+fn log_raw_samples(out: &Out, m: &crate::motion::MeasuredMotion) -> anyhow::Result<()> {
+    let raw = &m.raw;
+    let tl = Timelines::from_samples(raw.t.iter().copied().zip(raw.theta.iter().copied()));
+    let deg = |v: &[f64]| -> Vec<Option<f64>> { v.iter().map(|x| Some(x.to_degrees())).collect() };
+    style_series(&out.rec, RAW_THETA, "θ raw samples", style::RAW, 1.0)?;
+    out.series(RAW_THETA, &tl, &deg(&raw.theta))?;
+    let psi: Vec<f64> = match &raw.psi {
+        Some(p) => p.clone(),
+        None => vec![m.settings.thigh_angle; raw.t.len()],
+    };
+    style_series(&out.rec, RAW_PSI, "ψ raw samples", style::RAW, 1.0)?;
+    out.series(RAW_PSI, &tl, &deg(&psi))?;
+    for path in [RAW_THETA, RAW_PSI] {
+        out.rec.log_static(
+            path,
+            &rerun::SeriesPoints::new()
+                .with_markers([rerun::components::MarkerShape::Circle])
+                .with_marker_sizes([3.0]),
+        )?;
+    }
+    Ok(())
+}
+
+/// The entities of a measured motion's recording.
+pub fn motion_schema(model: &Model) -> Vec<SchemaEntry> {
+    let mut v: Vec<SchemaEntry> = crate::series::flexion_series(model)
+        .into_iter()
+        .map(|s| entry(s.path, "Scalars", s.unit))
+        .collect();
+    v.push(entry(RAW_THETA, "Scalars + SeriesPoints", "deg"));
+    v.push(entry(RAW_PSI, "Scalars + SeriesPoints", "deg"));
+    for c in KneeCase::ALL {
+        v.push(entry(leg_root(SCENE, c), FLIP, "1"));
+        v.extend(
+            LegPart::ALL
+                .iter()
+                .map(|p| entry(leg_path(SCENE, c, *p), p.archetype(), "m (world frame)")),
+        );
+    }
+    v.extend(condyle_schema(CONDYLE, &CONDYLE_PARTS));
+    v.push(entry(PARAMETERS, "TextDocument", "TOML"));
+    v
 }

@@ -200,10 +200,18 @@ impl Out {
         if kept.is_empty() {
             return Ok(values.len());
         }
+        // The first sample of each run of missing values gets an empty row, so that the plot's
+        // line breaks there instead of bridging the gap (stance, a singular sample).
+        let rows: Vec<bool> = (0..values.len())
+            .map(|i| keep[i] || i == 0 || keep[i - 1])
+            .collect();
+        let lengths = (0..values.len())
+            .filter(|i| rows[*i])
+            .map(|i| usize::from(keep[i]));
         self.rec.send_columns(
             path,
-            tl.columns(&keep),
-            rerun::Scalars::new(kept.iter().copied()).columns_of_unit_batches()?,
+            tl.columns(&rows),
+            rerun::Scalars::new(kept.iter().copied()).columns(lengths)?,
         )?;
         Ok(values.len() - kept.len())
     }
@@ -351,8 +359,10 @@ pub fn style_series(
 
 /// Embeds the parameters (as TOML) and the program version.
 fn log_parameters(rec: &RecordingStream, model: &Model, what: &str) -> anyhow::Result<()> {
+    let what: Vec<String> = what.lines().map(|l| format!("# {l}")).collect();
     let text = format!(
-        "# kneesim {VERSION}: {what}\n# Reproduce with `kneesim record --params FILE` after saving this text as FILE.\n{}",
+        "# kneesim {VERSION}: {}\n# Reproduce with `kneesim record --params FILE` after saving this text as FILE.\n{}",
+        what.join("\n").trim_start_matches("# "),
         model.params().to_toml_string()
     );
     rec.log_static(entities::PARAMETERS, &rerun::TextDocument::new(text))?;
@@ -369,6 +379,11 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 /// Recording id of one of `kneesim record`'s files: the parameters and the file name.
 pub fn recording_id(model: &Model, kind: RecordingKind) -> u64 {
     fnv1a(model.params().to_toml_string().as_bytes()) ^ fnv1a(kind.file_name().as_bytes())
+}
+
+/// Recording id of a measured motion's recording.
+pub fn motion_recording_id(model: &Model, name: &str) -> u64 {
+    fnv1a(model.params().to_toml_string().as_bytes()) ^ fnv1a(name.as_bytes())
 }
 
 /// Recording id of a sweep: the same for every shard, so merged shards form one recording.

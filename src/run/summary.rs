@@ -30,6 +30,23 @@ pub struct CaseSummary {
     /// Largest Newton–Euler residual [N] and |power residual| [W].
     pub max_residual: f64,
     pub max_power_residual: f64,
+    /// Peaks of the loads without the exoskeleton.
+    pub peak_abs_f_theta_no_exo: f64,
+    pub peak_abs_tau_a_no_exo: f64,
+    /// What the exoskeleton adds, Δ = with − without: the peaks of |Δf_r|, |Δf_θ|, |Δτ_a|, and
+    /// Σ(Δf_r² + Δf_θ²) over the non-singular samples.
+    pub peak_abs_delta_f_r: f64,
+    pub peak_abs_delta_f_theta: f64,
+    pub peak_abs_delta_tau_a: f64,
+    pub sum_sq_delta_f: f64,
+    pub exo_samples: usize,
+}
+
+impl CaseSummary {
+    /// RMS of (Δf_r, Δf_θ) over the non-singular samples, √(Σ(Δf_r² + Δf_θ²)/n) [N].
+    pub fn rms_delta_f(&self) -> Option<f64> {
+        (self.exo_samples > 0).then(|| (self.sum_sq_delta_f / self.exo_samples as f64).sqrt())
+    }
 }
 
 impl Default for CaseSummary {
@@ -51,6 +68,13 @@ impl Default for CaseSummary {
             min_abs_bend: f64::INFINITY,
             max_residual: 0.0,
             max_power_residual: 0.0,
+            peak_abs_f_theta_no_exo: 0.0,
+            peak_abs_tau_a_no_exo: 0.0,
+            peak_abs_delta_f_r: 0.0,
+            peak_abs_delta_f_theta: 0.0,
+            peak_abs_delta_tau_a: 0.0,
+            sum_sq_delta_f: 0.0,
+            exo_samples: 0,
         }
     }
 }
@@ -64,7 +88,7 @@ pub struct Quantity {
 }
 
 /// The per-run summary quantities, in CSV column order.
-pub const QUANTITIES: [Quantity; 9] = [
+pub const QUANTITIES: [Quantity; 13] = [
     Quantity {
         name: "peak_abs_f_r_exo",
         unit: "N",
@@ -110,12 +134,40 @@ pub const QUANTITIES: [Quantity; 9] = [
         unit: "mm",
         get: |s| Some(s.r_growth * 1e3),
     },
+    Quantity {
+        name: "peak_abs_delta_f_r",
+        unit: "N",
+        get: |s| Some(s.peak_abs_delta_f_r),
+    },
+    Quantity {
+        name: "peak_abs_delta_tau_a",
+        unit: "N·m",
+        get: |s| Some(s.peak_abs_delta_tau_a),
+    },
+    Quantity {
+        name: "rms_delta_f",
+        unit: "N",
+        get: |s| s.rms_delta_f(),
+    },
+    Quantity {
+        name: "min_abs_bend_deg",
+        unit: "deg",
+        get: |s| {
+            s.min_abs_bend
+                .is_finite()
+                .then(|| s.min_abs_bend.to_degrees())
+        },
+    },
 ];
 
-/// Per-run summary of both knees.
+/// Per-run summary of both knees, over the swing samples when stance is known (the model has
+/// no foot contact: its loads in stance are not the knee's).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct FlexionSummary {
     pub cases: PerKnee<CaseSummary>,
+    /// Samples summarised, and stance samples left out.
+    pub samples: usize,
+    pub stance_samples: usize,
     r_start: PerKnee<Option<f64>>,
     after_done: bool,
 }
@@ -128,14 +180,22 @@ impl FlexionSummary {
         }
     }
 
-    /// Folds one sample (the next in order) into the summary.
+    /// Folds one sample (the next in order) into the summary; stance samples are counted and
+    /// left out.
     pub fn add(&mut self, s: &FlexionSample) {
+        if s.stance == Some(true) {
+            self.stance_samples += 1;
+            return;
+        }
+        self.samples += 1;
         let th = s.motion.theta;
         for (case, c) in s.cases.iter() {
             let sum = &mut self.cases[case];
             let r0 = *self.r_start[case].get_or_insert(c.knee.r);
             sum.r_growth = sum.r_growth.max(c.knee.r - r0);
             sum.peak_abs_f_r_no_exo = sum.peak_abs_f_r_no_exo.max(c.no_exo.f_r.abs());
+            sum.peak_abs_f_theta_no_exo = sum.peak_abs_f_theta_no_exo.max(c.no_exo.f_theta.abs());
+            sum.peak_abs_tau_a_no_exo = sum.peak_abs_tau_a_no_exo.max(c.no_exo.tau_a.abs());
             sum.min_abs_bend = sum.min_abs_bend.min(c.dyad.bend.abs());
             let exo_f_r = c.exo.as_ref().ok().map(|e| e.loads.f_r);
             match &c.exo {
@@ -144,6 +204,16 @@ impl FlexionSummary {
                     sum.peak_abs_f_theta_exo = sum.peak_abs_f_theta_exo.max(e.loads.f_theta.abs());
                     sum.peak_abs_tau_a_exo = sum.peak_abs_tau_a_exo.max(e.loads.tau_a.abs());
                     sum.max_condition = sum.max_condition.max(e.condition);
+                    let (dr, dt) = (
+                        e.loads.f_r - c.no_exo.f_r,
+                        e.loads.f_theta - c.no_exo.f_theta,
+                    );
+                    let da = e.loads.tau_a - c.no_exo.tau_a;
+                    sum.peak_abs_delta_f_r = sum.peak_abs_delta_f_r.max(dr.abs());
+                    sum.peak_abs_delta_f_theta = sum.peak_abs_delta_f_theta.max(dt.abs());
+                    sum.peak_abs_delta_tau_a = sum.peak_abs_delta_tau_a.max(da.abs());
+                    sum.sum_sq_delta_f += dr * dr + dt * dt;
+                    sum.exo_samples += 1;
                     if let Some(c) = &e.check {
                         sum.max_residual = sum.max_residual.max(c.residual[0].max(c.residual[1]));
                         sum.max_power_residual = sum.max_power_residual.max(c.power_residual.abs());

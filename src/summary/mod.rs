@@ -2,6 +2,8 @@
 //! table ([`Summary`]'s `Display`) and as the README's comparison table
 //! ([`Summary::markdown`]).
 
+pub mod motion;
+
 use std::fmt::Write as _;
 
 use crate::contact::{ContactModel, ContactSample};

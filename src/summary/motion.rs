@@ -1,0 +1,145 @@
+//! `kneesim summary --motion FILE`: the knee loads of a measured motion with and without the
+//! exoskeleton, BJK next to PJ, over the swing samples when stance is known.
+
+use std::fmt::Write as _;
+
+use crate::error::RunError;
+use crate::knee::KneeCase;
+use crate::model::Model;
+use crate::run::{CaseSummary, FlexionRun, FlexionSummary, RunOptions};
+
+/// Everything `kneesim summary --motion` prints.
+#[derive(Debug, Clone)]
+pub struct MotionSummary {
+    /// What was read and how ([`crate::motion::MeasuredMotion::describe`]).
+    pub source: String,
+    pub eta: f64,
+    pub dt: f64,
+    pub summary: FlexionSummary,
+    /// The θ and ψ ranges over the window [deg].
+    pub theta_range_deg: (f64, f64),
+    pub psi_range_deg: (f64, f64),
+}
+
+/// Runs the motion and summarises it.
+pub fn compute(model: &Model) -> Result<MotionSummary, RunError> {
+    let m = model
+        .motion
+        .measured()
+        .expect("a measured motion (the trapezoid has the paper's summary)");
+    let summary = FlexionRun::with_options(model, RunOptions::LOADS)?.summarise()?;
+    let range = |f: fn(&crate::trajectory::Motion) -> f64| {
+        (0..model.grid.len())
+            .map(|i| f(&model.motion_at(i)).to_degrees())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    Ok(MotionSummary {
+        source: m.describe(),
+        eta: model.dyads.bjk.eta,
+        dt: model.grid.dt(),
+        summary,
+        theta_range_deg: range(|m| m.theta),
+        psi_range_deg: range(|m| m.psi),
+    })
+}
+
+impl std::fmt::Display for MotionSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut s = String::new();
+        let fs = &self.summary;
+        let _ = writeln!(
+            s,
+            "Knee loads during a measured motion, η = {} kg/m",
+            self.eta
+        );
+        for line in self.source.lines() {
+            let _ = writeln!(s, "  {line}");
+        }
+        let _ = writeln!(
+            s,
+            "  θ from {:.2}° to {:.2}°, ψ from {:.2}° to {:.2}°; {} samples every {:.4} s summarised{}",
+            self.theta_range_deg.0,
+            self.theta_range_deg.1,
+            self.psi_range_deg.0,
+            self.psi_range_deg.1,
+            fs.samples,
+            self.dt,
+            if fs.stance_samples > 0 {
+                format!(
+                    " (swing only: {} stance samples left out)",
+                    fs.stance_samples
+                )
+            } else {
+                String::new()
+            }
+        );
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "{:<34} | {:>10} {:>10} {:>10} | {:>10} {:>10} {:>10}",
+            "", "BJK no exo", "BJK exo", "BJK Δ", "PJ no exo", "PJ exo", "PJ Δ"
+        );
+        type Row = (&'static str, fn(&CaseSummary) -> [Option<f64>; 3]);
+        let rows: [Row; 4] = [
+            ("peak |f_r| [N]", |c| {
+                [
+                    Some(c.peak_abs_f_r_no_exo),
+                    Some(c.peak_abs_f_r_exo),
+                    Some(c.peak_abs_delta_f_r),
+                ]
+            }),
+            ("peak |f_θ| [N]", |c| {
+                [
+                    Some(c.peak_abs_f_theta_no_exo),
+                    Some(c.peak_abs_f_theta_exo),
+                    Some(c.peak_abs_delta_f_theta),
+                ]
+            }),
+            ("peak |τ_a| [N·m]", |c| {
+                [
+                    Some(c.peak_abs_tau_a_no_exo),
+                    Some(c.peak_abs_tau_a_exo),
+                    Some(c.peak_abs_delta_tau_a),
+                ]
+            }),
+            ("RMS of (Δf_r, Δf_θ) [N]", |c| {
+                [None, None, c.rms_delta_f()]
+            }),
+        ];
+        let cell = |v: Option<f64>| v.map_or(format!("{:>10}", ""), |x| format!("{x:>10.3}"));
+        for (label, get) in rows {
+            let (b, p) = (get(fs.case(KneeCase::Bjk)), get(fs.case(KneeCase::Pj)));
+            let _ = writeln!(
+                s,
+                "{label:<34} | {} {} {} | {} {} {}",
+                cell(b[0]),
+                cell(b[1]),
+                cell(b[2]),
+                cell(p[0]),
+                cell(p[1]),
+                cell(p[2])
+            );
+        }
+        let _ = writeln!(
+            s,
+            "(Δ = with the exoskeleton − without; forces in N, f_r > 0: bone in compression)"
+        );
+        let _ = writeln!(s);
+        for c in KneeCase::ALL {
+            let cs = fs.case(c);
+            let _ = writeln!(
+                s,
+                "{:<4} smallest |bend| = {:.3}° | largest condition number = {:.4e} | singular samples = {} | max Newton–Euler residual = {:.1e} N | max |power residual| = {:.1e} W",
+                c.label(),
+                cs.min_abs_bend.to_degrees(),
+                cs.max_condition,
+                cs.singular_samples,
+                cs.max_residual,
+                cs.max_power_residual
+            );
+        }
+        f.write_str(&s)
+    }
+}
