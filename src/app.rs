@@ -157,3 +157,70 @@ pub fn run_sweep(
     )?;
     Ok([rrd_path, csv_path])
 }
+
+/// What `kneesim optimize` writes: `NAME.toml` (the best design, a complete parameter file),
+/// `NAME.csv` (every evaluation) and `NAME.rrd`; returns the three paths.
+pub fn write_optimisation(
+    req: &crate::optimize::OptimizeRequest,
+    result: &crate::optimize::OptimizeResult,
+    dir: &Path,
+    name: &str,
+) -> Result<[PathBuf; 3], RunError> {
+    let keys: Vec<&str> = req.variables.iter().map(|v| v.key).collect();
+    let describe = format!(
+        "kneesim {} optimize: {} on the {} knee over {}\n\
+         constraints: reachable at every sample, |bend| >= {}°, link lengths {} to {} m; seed {}, \
+         {} evaluations, {} restart(s)\n\
+         initial design: {} = {}\nbest design: {} = {}",
+        recording::VERSION,
+        req.objective.name,
+        req.knee.label(),
+        req.variables
+            .iter()
+            .map(|v| format!("{} in [{}, {}]", v.key, v.lo, v.hi))
+            .collect::<Vec<_>>()
+            .join(", "),
+        req.constraints.min_bend.to_degrees(),
+        req.constraints.link_min,
+        req.constraints.link_max,
+        req.seed,
+        result.evaluations.len(),
+        req.restarts,
+        req.objective.name,
+        result.initial.objective.map_or("infeasible".into(), |v| format!("{v}")),
+        req.objective.name,
+        result.best.objective.map_or("infeasible".into(), |v| format!("{v}")),
+    );
+    let commented: String = describe.lines().map(|l| format!("# {l}\n")).collect();
+    let toml = format!(
+        "{commented}# Load with `kneesim summary --params {name}.toml` (or record, sweep, optimize).\n{}",
+        result.best_params.to_toml_string()
+    );
+    let toml_path = crate::output::write_file(dir, &format!("{name}.toml"), toml.as_bytes())?;
+    let csv = crate::csv::evaluations_csv(&keys, &result.evaluations);
+    let csv_path = crate::output::write_file(dir, &format!("{name}.csv"), csv.as_bytes())?;
+    let initial = Model::new(crate::optimize::design_params(
+        &req.base,
+        &req.variables,
+        &result.initial.values,
+    ))
+    .ok();
+    let best = Model::new(result.best_params.clone())?;
+    let out = Out::create(
+        dir,
+        &format!("{name}.rrd"),
+        recording::motion_recording_id(&best, name),
+        false,
+    )?;
+    // An infeasible initial design (no start found there) is shown as the best one's.
+    let initial = initial.unwrap_or_else(|| best.clone());
+    recording::optimize::write(
+        &out,
+        req,
+        result,
+        [&initial, &best],
+        &format!("{commented}{}", result.best_params.to_toml_string()),
+    )?;
+    let (rrd_path, _) = out.finish()?;
+    Ok([toml_path, csv_path, rrd_path])
+}

@@ -40,6 +40,59 @@ pub enum Command {
     Schema(SchemaArgs),
     /// Run a grid over parameters; write a recording of the runs and a CSV of summary loads.
     Sweep(SweepArgs),
+    /// Find the exoskeleton geometry (any numeric parameters within bounds) that minimises a
+    /// load it adds to a knee; write NAME.toml, NAME.csv and NAME.rrd.
+    Optimize(OptimizeArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum KneeArg {
+    Bjk,
+    Pj,
+}
+
+#[derive(Debug, Args)]
+pub struct OptimizeArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// A design variable and its bounds, KEY=LO:HI (e.g. exo.anchor_y_m=-0.08:0.08);
+    /// repeatable.
+    #[arg(long, required = true, value_name = "KEY=LO:HI", allow_hyphen_values = true)]
+    pub vary: Vec<String>,
+    /// What to minimise: a per-run summary quantity (peak_abs_delta_f_r, peak_abs_delta_tau_a,
+    /// rms_delta_f, or any column of the sweep CSV).
+    #[arg(long, default_value = "peak_abs_delta_f_r", value_name = "NAME")]
+    pub objective: String,
+    /// The knee model the design is evaluated on.
+    #[arg(long, value_enum, default_value = "bjk")]
+    pub knee: KneeArg,
+    /// The dyad's |bend| must stay at least this everywhere [deg].
+    #[arg(long, default_value_t = 5.0, value_name = "DEG")]
+    pub min_bend_deg: f64,
+    /// Both link lengths L1, L2 at least this [m].
+    #[arg(long, default_value_t = 0.05, value_name = "M")]
+    pub link_min_m: f64,
+    /// Both link lengths L1, L2 at most this [m].
+    #[arg(long, default_value_t = 1.0, value_name = "M")]
+    pub link_max_m: f64,
+    /// Seed of CMA-ES (the result does not depend on the number of threads).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Evaluations in all (over all restarts).
+    #[arg(long, default_value_t = 600, value_name = "N")]
+    pub evaluations: usize,
+    /// Independent CMA-ES runs: the first from the base design, the others from random ones.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub restarts: usize,
+    /// Output directory (created if missing).
+    #[arg(long, default_value = "recordings", value_name = "DIR")]
+    pub out_dir: PathBuf,
+    /// Base name of the outputs: NAME.toml, NAME.csv, NAME.rrd.
+    #[arg(long, default_value = "optimize")]
+    pub name: String,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// Where parameters come from: a file, then single overrides.
@@ -314,7 +367,92 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             print_out(&text)
         }
         Command::Sweep(a) => run_sweep(&a),
+        Command::Optimize(a) => run_optimize(&a),
     }
+}
+
+fn run_optimize(a: &OptimizeArgs) -> anyhow::Result<()> {
+    use crate::optimize::{Constraints, OptimizeRequest, parse_objective, parse_variable};
+    let base = a.params.resolve()?;
+    let variables = a
+        .vary
+        .iter()
+        .map(|v| parse_variable(v, &base))
+        .collect::<Result<Vec<_>, _>>()?;
+    let bad = |flag: &str, value: String, reason: &str| InputError::BadFlag {
+        flag: flag.into(),
+        value,
+        reason: reason.into(),
+    };
+    if !(a.min_bend_deg.is_finite() && (0.0..90.0).contains(&a.min_bend_deg)) {
+        return Err(bad("min-bend-deg", a.min_bend_deg.to_string(), "allowed 0 to 90").into());
+    }
+    if !(a.link_min_m.is_finite() && a.link_max_m.is_finite() && 0.0 < a.link_min_m && a.link_min_m < a.link_max_m) {
+        return Err(bad(
+            "link-min-m",
+            format!("{} (--link-max-m {})", a.link_min_m, a.link_max_m),
+            "allowed 0 < link-min-m < link-max-m",
+        )
+        .into());
+    }
+    if !(1..=1_000_000).contains(&a.evaluations) || !(1..=1000).contains(&a.restarts) || a.restarts > a.evaluations {
+        return Err(bad(
+            "evaluations",
+            format!("{} (--restarts {})", a.evaluations, a.restarts),
+            "allowed 1 to 1000000 evaluations and 1 to 1000 restarts, no more restarts than evaluations",
+        )
+        .into());
+    }
+    let req = OptimizeRequest {
+        base,
+        variables,
+        objective: parse_objective(&a.objective)?,
+        knee: match a.knee {
+            KneeArg::Bjk => crate::KneeCase::Bjk,
+            KneeArg::Pj => crate::KneeCase::Pj,
+        },
+        constraints: Constraints {
+            min_bend: a.min_bend_deg.to_radians(),
+            link_min: a.link_min_m,
+            link_max: a.link_max_m,
+        },
+        seed: a.seed,
+        evaluations: a.evaluations,
+        restarts: a.restarts,
+    };
+    crate::output::check_dir(&a.out_dir)?;
+    crate::interrupt::install();
+    let bar = if a.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(a.evaluations as u64).with_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} evaluations, {elapsed} elapsed, {eta} left",
+            )
+            .expect("valid template"),
+        )
+    };
+    let result = crate::optimize::optimize(&req, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let paths = crate::app::write_optimisation(&req, &result, &a.out_dir, &a.name)?;
+    let fmt = |v: Option<f64>| v.map_or("infeasible".to_owned(), |x| format!("{x}"));
+    let mut text = format!(
+        "{} on the {} knee: initial {} -> best {} after {} evaluations ({} feasible)\nbest design:\n",
+        req.objective.name,
+        req.knee.label(),
+        fmt(result.initial.objective),
+        fmt(result.best.objective),
+        result.evaluations.len(),
+        result.evaluations.iter().filter(|e| e.feasible()).count(),
+    );
+    for (v, x) in req.variables.iter().zip(&result.best.values) {
+        text.push_str(&format!("  {} = {x}  (bounds {} to {})\n", v.key, v.lo, v.hi));
+    }
+    print_out(&text)?;
+    for p in paths {
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
 }
 
 /// Writes to stdout; a closed pipe (`kneesim params | head`) ends the output quietly.

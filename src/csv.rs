@@ -45,3 +45,31 @@ impl Exporter<PointResult> for SweepCsv {
         Ok(())
     }
 }
+
+/// The optimiser's log: one row per evaluation (`evaluation`, `restart`, `generation`, the
+/// variables, `objective`, `feasible`, `violation`); empty `objective` where infeasible.
+pub fn evaluations_csv(
+    keys: &[&str],
+    evaluations: &[crate::optimize::Evaluation],
+) -> String {
+    let mut cols: Vec<String> = ["evaluation", "restart", "generation"]
+        .map(str::to_owned)
+        .to_vec();
+    cols.extend(keys.iter().map(|k| (*k).to_owned()));
+    cols.extend(["objective", "feasible", "violation"].map(str::to_owned));
+    let mut text = cols.join(",");
+    text.push('\n');
+    for e in evaluations {
+        let mut row = vec![e.index.to_string(), e.restart.to_string(), e.generation.to_string()];
+        row.extend(e.values.iter().map(|v| format!("{v}")));
+        row.push(e.objective.map_or(String::new(), |v| format!("{v}")));
+        row.push(if e.feasible() { "1" } else { "0" }.to_owned());
+        // Quoted: the reason may hold commas.
+        row.push(e.violation.as_ref().map_or(String::new(), |v| {
+            format!("\"{}\"", v.replace('"', "'"))
+        }));
+        text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    text
+}

@@ -6,7 +6,7 @@
 //! equations about A and B leave a 2×2 system in the knee pin force; the 6×6 system it comes
 //! from is kept for its condition number, computed here in closed form from the same structure.
 
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::Vector2;
 
 use crate::frame::Thigh;
 pub use crate::planar::{cross, perp};
@@ -77,10 +77,15 @@ pub struct DyadPosition {
     pub u1: Vector2<f64>,
     /// Unit vector K → B.
     pub u2: Vector2<f64>,
-    /// Signed angle from u₁ to u₂ [rad]; 0 when the dyad is straight.
-    pub bend: f64,
     /// The free end of the lower link, which runs from K through B [m].
     pub lower_end: Vector2<f64>,
+}
+
+impl DyadPosition {
+    /// Signed angle from u₁ to u₂ (counter-clockwise) [rad]; 0 when the dyad is straight.
+    pub fn bend(&self) -> f64 {
+        cross(self.u1, self.u2).atan2(self.u1.dot(&self.u2))
+    }
 }
 
 /// The links' motion: rates relative to F from the loop closure, and the inertial quantities
@@ -95,13 +100,9 @@ pub struct DyadMotion {
     /// K's velocity and acceleration relative to F.
     pub v_k: Vector2<f64>,
     pub a_k: Vector2<f64>,
-    /// Centroids and their velocities and accelerations relative to F.
+    /// Centroids.
     pub c1: Vector2<f64>,
     pub c2: Vector2<f64>,
-    pub v_c1_rel: Vector2<f64>,
-    pub v_c2_rel: Vector2<f64>,
-    pub a_c1_rel: Vector2<f64>,
-    pub a_c2_rel: Vector2<f64>,
     /// Inertial velocities and accelerations of the centroids, and the links' inertial angular
     /// velocities (β̇ + ωᵢ) and accelerations (β̈ + ω̇ᵢ).
     pub v_c1: Vector2<f64>,
@@ -194,7 +195,6 @@ impl Dyad {
             b,
             u1,
             u2,
-            bend: cross(u1, u2).atan2(u1.dot(&u2)),
             lower_end: k + self.lower.length * u2,
         })
     }
@@ -211,12 +211,6 @@ impl Dyad {
         Ok((dist, min, max))
     }
 
-    /// The loop-closure Jacobian [L₁ J u₁, L₂ J u₂] (maps link rates to v_B).
-    fn jacobian(&self, p: &DyadPosition) -> Matrix2<f64> {
-        let (c1, c2) = (self.l1 * perp(p.u1), self.l2 * perp(p.u2));
-        Matrix2::new(c1.x, c2.x, c1.y, c2.y)
-    }
-
     /// Velocity and acceleration stages: solve J [ω₁ ω₂]ᵀ = v_B and
     /// J [ω̇₁ ω̇₂]ᵀ = a_B + L₁ω₁²u₁ + L₂ω₂²u₂ (relative to F), then the centroids' motion, and
     /// the inertial quantities with the thigh's motion.
@@ -227,17 +221,15 @@ impl Dyad {
         a_b: Vector2<f64>,
         thigh: &Thigh,
     ) -> Result<DyadMotion, Singular> {
-        let jac = self.jacobian(p);
-        let det = jac.determinant();
+        // J = [L₁ J u₁, L₂ J u₂], det J = L₁L₂ (u₁ × u₂).
+        let (c1, c2) = (self.l1 * perp(p.u1), self.l2 * perp(p.u2));
+        let det = cross(c1, c2);
         if det.abs() <= 1e-12 * self.l1 * self.l2 {
             return Err(Singular::Straight);
         }
-        let inv = jac.try_inverse().ok_or(Singular::Straight)?;
-        let w = inv * v_b;
-        let (w1, w2) = (w.x, w.y);
-        let rhs = a_b + self.l1 * w1 * w1 * p.u1 + self.l2 * w2 * w2 * p.u2;
-        let dw = inv * rhs;
-        let (dw1, dw2) = (dw.x, dw.y);
+        let solve = |r: Vector2<f64>| (cross(r, c2) / det, cross(c1, r) / det);
+        let (w1, w2) = solve(v_b);
+        let (dw1, dw2) = solve(a_b + self.l1 * w1 * w1 * p.u1 + self.l2 * w2 * w2 * p.u2);
         let (j1, j2) = (perp(p.u1), perp(p.u2));
         let v_k = self.l1 * w1 * j1;
         let a_k = self.l1 * (dw1 * j1 - w1 * w1 * p.u1);
@@ -256,10 +248,6 @@ impl Dyad {
             a_k,
             c1,
             c2,
-            v_c1_rel,
-            v_c2_rel,
-            a_c1_rel,
-            a_c2_rel,
             v_c1: thigh.velocity(c1, v_c1_rel),
             v_c2: thigh.velocity(c2, v_c2_rel),
             a_c1: thigh.acceleration(c1, v_c1_rel, a_c1_rel),

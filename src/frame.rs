@@ -23,16 +23,21 @@ pub struct Thigh {
     pub beta_ddot: f64,
     /// The hip in F, H_F = (−L_thigh, 0) [m].
     pub hip: Vector2<f64>,
+    /// sin β, cos β.
+    sin_cos: (f64, f64),
 }
 
 impl Thigh {
     /// The thigh at angle ψ with rate ψ̇ and acceleration ψ̈, hip at H_F.
     pub fn new(psi: f64, psi_dot: f64, psi_ddot: f64, hip: Vector2<f64>) -> Self {
+        let beta = psi - std::f64::consts::FRAC_PI_2;
         Self {
-            beta: psi - std::f64::consts::FRAC_PI_2,
+            beta,
             beta_dot: psi_dot,
             beta_ddot: psi_ddot,
             hip,
+            // The seated posture exactly (β = 0), without a call to sin_cos.
+            sin_cos: if beta == 0.0 { (0.0, 1.0) } else { beta.sin_cos() },
         }
     }
 
@@ -62,7 +67,7 @@ impl Thigh {
 
     /// The weight m·g of a mass m in F's axes: R(−β)(0, −m g) = −m g (sin β, cos β).
     pub fn weight(&self, mass_times_g: f64) -> Vector2<f64> {
-        let (s, c) = self.beta.sin_cos();
+        let (s, c) = self.sin_cos;
         Vector2::new(-mass_times_g * s, -mass_times_g * c)
     }
 

@@ -19,6 +19,7 @@ pub mod interrupt;
 pub mod knee;
 pub mod model;
 pub mod motion;
+pub mod optimize;
 pub mod output;
 pub mod params;
 pub mod planar;

@@ -374,21 +374,26 @@ impl Model {
     pub fn new(params: Params) -> Result<Self, InputError> {
         params.validate()?;
         let motion = motion_source(&params, None)?;
-        Self::build(params, motion)
+        Self::build(params, motion, false)
     }
 
     /// The same, reusing `other`'s measured motion when the motion keys are the same (for the
     /// points of a sweep or an optimisation).
     pub fn new_like(params: Params, other: &Model) -> Result<Self, InputError> {
         params.validate()?;
-        let reuse = (params.motion == other.params.motion
-            && params.trajectory.dt_s == other.params.trajectory.dt_s)
-            .then_some(&other.motion);
-        let motion = motion_source(&params, reuse)?;
-        Self::build(params, motion)
+        let same_motion = params.motion == other.params.motion
+            && params.trajectory == other.params.trajectory;
+        let motion = motion_source(&params, same_motion.then_some(&other.motion))?;
+        // Model 3 reaches the same angles when neither its geometry nor the motion changed.
+        let condyle_checked = same_motion && params.contact == other.params.contact;
+        Self::build(params, motion, condyle_checked)
     }
 
-    fn build(params: Params, motion: MotionSource) -> Result<Self, InputError> {
+    fn build(
+        params: Params,
+        motion: MotionSource,
+        condyle_checked: bool,
+    ) -> Result<Self, InputError> {
         let (t0, t1) = motion.span();
         let dt = params.trajectory.dt_s;
         let grid = TimeGrid::from(t0, t1 - t0, dt);
@@ -417,7 +422,9 @@ impl Model {
         let cp = &params.contact;
         let condyle = contact::model3(cp);
         let (lo, hi) = theta_range(&motion, &grid);
-        check_condyle(&condyle, &params, &motion, &grid)?;
+        if !condyle_checked {
+            check_condyle(&condyle, &params, &motion, &grid)?;
+        }
         let bjk = match params.knee.r_source {
             RSource::Eq8 => BioJointKnee::eq8(&params.knee.eq8_mm),
             RSource::Model3 => BioJointKnee {

@@ -184,7 +184,7 @@ pub fn paper_series() -> Vec<Series> {
             Look(format!("{l} bend"), col, 2.0),
             "deg",
             Plot::Bend,
-            move |s| Some(s.case(c).dyad.bend.to_degrees()),
+            move |s| Some(s.case(c).dyad.bend().to_degrees()),
         ));
         v.push(series(
             format!("exo/{k}/condition"),

@@ -62,3 +62,15 @@ pub const THIGH: Rgb = [140, 200, 140];
 pub const STANCE: Rgb = [230, 180, 60];
 /// Colour of a measured motion's raw samples.
 pub const RAW: Rgb = [250, 250, 250];
+/// Colour of the k-th design variable.
+pub fn variable_colour(k: usize) -> Rgb {
+    const C: [Rgb; 6] = [
+        [44, 160, 44],
+        [148, 103, 189],
+        [255, 127, 14],
+        [23, 190, 207],
+        [188, 189, 34],
+        [227, 119, 194],
+    ];
+    C[k % C.len()]
+}

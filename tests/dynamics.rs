@@ -299,7 +299,7 @@ fn fitting_puts_k_at_ci_and_pj_keeps_it_there() {
     // With BJK the dyad never straightens: r(θ) < L₂ near full extension.
     assert!(
         s.iter()
-            .all(|x| x.cases.bjk.dyad.bend.abs() > 3f64.to_radians())
+            .all(|x| x.cases.bjk.dyad.bend().abs() > 3f64.to_radians())
     );
 }
 
@@ -447,7 +447,7 @@ fn the_condition_number_blows_up_exactly_where_the_dyad_straightens() {
         let t = m.trapezoid("test").unwrap().time_at(f64::to_radians(deg));
         let c = &at(&m, &m.motion.at(t), near)[1];
         let e = c.exo.as_ref().expect("regular");
-        let product = e.condition * c.dyad.bend.sin().abs();
+        let product = e.condition * c.dyad.bend().sin().abs();
         assert!(e.condition > last, "grows towards 0: {deg}°");
         assert!(
             (0.1..100.0).contains(&product),
@@ -789,7 +789,7 @@ fn the_papers_flexion_matches_the_independent_reference() {
             }
             n += agree(
                 &format!("{k} bend at t = {t}"),
-                Some(-c.dyad.bend.to_degrees()),
+                Some(-c.dyad.bend().to_degrees()),
                 f.get(row, &format!("{k}_bend_deg")),
                 1e-10,
             );
@@ -859,7 +859,7 @@ fn the_moving_thigh_matches_the_independent_reference() {
             }
             n += agree(
                 &format!("{k} bend at t = {t}"),
-                Some(-c.dyad.bend.to_degrees()),
+                Some(-c.dyad.bend().to_degrees()),
                 f.get(row, &format!("{k}_bend_deg")),
                 1e-10,
             );
@@ -1024,6 +1024,14 @@ fn the_rotating_frame_with_fictitious_forces_agrees_to_1e_9() {
         for (i, c) in cs.iter().enumerate() {
             let Ok(e) = &c.exo else { continue };
             let (d, mt, k) = (&dyads(&m)[i], &e.motion, &c.knee);
+            // The centroids' motion relative to F, from the links' relative rates:
+            // c₁ = A + (L₁/2)u₁, c₂ = K + (L/2)u₂ with u̇ = ω J u, ü = ω̇ J u − ω² u.
+            let (u1, u2) = (c.dyad.u1, c.dyad.u2);
+            let (h1, h2) = (0.5 * d.upper.length, 0.5 * d.lower.length);
+            let v_c1_rel = h1 * mt.w1 * perp(u1);
+            let a_c1_rel = h1 * (mt.dw1 * perp(u1) - mt.w1 * mt.w1 * u1);
+            let v_c2_rel = mt.v_k + h2 * mt.w2 * perp(u2);
+            let a_c2_rel = mt.a_k + h2 * (mt.dw2 * perp(u2) - mt.w2 * mt.w2 * u2);
             // The dyad: m a_rel = ΣF + m g + F_fict, I ω̇_rel = ΣM − I β̈ (about the centroids).
             let s = 1.0 / d.l1;
             let mom = |r: Vector2<f64>| [-r.y * s, r.x * s];
@@ -1038,12 +1046,12 @@ fn the_rotating_frame_with_fictitious_forces_agrees_to_1e_9() {
                 0.0, 0.0, 0.0, -1.0, 0.0, 1.0,
                 0.0, 0.0, -rk2[0], -rk2[1], rb[0], rb[1],
             );
-            let r1 = d.upper.mass * mt.a_c1_rel
+            let r1 = d.upper.mass * a_c1_rel
                 - g_f(d.upper.mass)
-                - fict(d.upper.mass, mt.c1, mt.v_c1_rel);
-            let r2 = d.lower.mass * mt.a_c2_rel
+                - fict(d.upper.mass, mt.c1, v_c1_rel);
+            let r2 = d.lower.mass * a_c2_rel
                 - g_f(d.lower.mass)
-                - fict(d.lower.mass, mt.c2, mt.v_c2_rel);
+                - fict(d.lower.mass, mt.c2, v_c2_rel);
             let rhs = Vector6::new(
                 r1.x,
                 r1.y,

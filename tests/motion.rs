@@ -101,7 +101,7 @@ fn the_walking_trial_matches_the_independent_reference() {
             close(e.f_r, &format!("{k}_fr_exo"), 1e-8);
             close(e.f_theta, &format!("{k}_ftheta_exo"), 1e-8);
             close(e.tau_a, &format!("{k}_tau_exo"), 1e-8);
-            close(-c.dyad.bend.to_degrees(), &format!("{k}_bend_deg"), 1e-9);
+            close(-c.dyad.bend().to_degrees(), &format!("{k}_bend_deg"), 1e-9);
             n += 1;
         }
     }

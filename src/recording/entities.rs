@@ -13,6 +13,9 @@ pub mod timeline {
     pub const ETA_G_PER_M: &str = "eta_g_per_m";
     /// The global run index of a sweep.
     pub const RUN: &str = "run";
+    /// The optimiser's generation and evaluation.
+    pub const GENERATION: &str = "generation";
+    pub const EVALUATION: &str = "evaluation";
 }
 
 /// The run's parameters as TOML (every file).

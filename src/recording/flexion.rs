@@ -177,15 +177,16 @@ impl SceneFrame {
 /// the moving parts.
 fn log_leg_static(
     rec: &RecordingStream,
+    root: &str,
     model: &Model,
     case: KneeCase,
     frame: SceneFrame,
 ) -> anyhow::Result<()> {
-    bp::flip_y(rec, &leg_root(SCENE, case))?;
+    bp::flip_y(rec, &leg_root(root, case))?;
     let exo = colour(style::case_colour(case, true));
     let leg = colour(style::LEG);
     for part in LegPart::ALL {
-        let path = leg_path(SCENE, case, part);
+        let path = leg_path(root, case, part);
         match part {
             LegPart::Thigh => match frame {
                 SceneFrame::Femur => rec.log_static(
@@ -239,6 +240,7 @@ fn log_leg_static(
 /// One knee's moving scene parts for the samples shown.
 fn log_leg_rows(
     rec: &RecordingStream,
+    root: &str,
     model: &Model,
     case: KneeCase,
     frame: SceneFrame,
@@ -249,7 +251,7 @@ fn log_leg_rows(
     let hip = model.calf.hip;
     let p = |s: &FlexionSample, x: Vector2<f64>| super::vec2(frame.point(model, s, x));
     for part in LegPart::ALL {
-        let path = leg_path(SCENE, case, part);
+        let path = leg_path(root, case, part);
         let cs = samples.iter().map(|s| (*s, s.case(case)));
         let ci = Vector2::zeros();
         let columns = match part {
@@ -290,6 +292,10 @@ fn log_leg_rows(
 pub struct FlexionWriter<'a> {
     out: &'a Out,
     model: &'a Model,
+    /// Prefix of every entity path ("" for a file of its own).
+    prefix: String,
+    /// A file of its own: the condyle scene, the path of O and the blueprint too.
+    standalone: bool,
     frame: SceneFrame,
     series: Vec<Series>,
     stride: usize,
@@ -321,12 +327,11 @@ impl<'a> FlexionWriter<'a> {
                 SceneFrame::World
             }
         };
-        let series = crate::series::flexion_series(model);
-        for s in &series {
-            style_series(rec, &s.path, &s.name, s.colour, s.width)?;
-        }
+        let mut w = Self::part_of(out, model, "")?;
+        w.standalone = true;
+        w.frame = frame;
         for c in KneeCase::ALL {
-            log_leg_static(rec, model, c, frame)?;
+            log_leg_static(rec, SCENE, model, c, frame)?;
         }
         log_condyle_static(
             rec,
@@ -335,14 +340,47 @@ impl<'a> FlexionWriter<'a> {
             snapshots,
             style::model_colour(crate::contact::PaperModel::Model3),
         )?;
+        Ok(w)
+    }
+
+    /// The series and the leg scenes (in the femur frame) of one run under `prefix`
+    /// (`initial/`, `best/`), inside a file another writer owns: no parameters, no condyle, no
+    /// blueprint.
+    pub fn part_of(out: &'a Out, model: &'a Model, prefix: &str) -> anyhow::Result<Self> {
+        let mut series = crate::series::flexion_series(model);
+        for s in series.iter_mut() {
+            s.path = format!("{prefix}{}", s.path);
+            style_series(&out.rec, &s.path, &s.name, s.colour, s.width)?;
+        }
+        if !prefix.is_empty() {
+            for c in KneeCase::ALL {
+                log_leg_static(&out.rec, &format!("{prefix}{SCENE}"), model, c, SceneFrame::Femur)?;
+            }
+        }
         Ok(Self {
             out,
             model,
-            frame,
+            prefix: prefix.to_owned(),
+            standalone: false,
+            frame: SceneFrame::Femur,
             series,
             stride: crate::run::scene_stride(model),
             shown: Vec::new(),
         })
+    }
+
+    /// Names every series after `label` ("initial BJK + exo") and, with `dim`, draws it in a
+    /// paler, thinner line (to tell two designs apart in one plot).
+    pub fn restyle(&mut self, label: &str, dim: bool) -> anyhow::Result<()> {
+        for s in self.series.iter_mut() {
+            s.name = format!("{label} {}", s.name);
+            if dim {
+                s.colour = s.colour.map(|v| ((u16::from(v) + 2 * 160) / 3) as u8);
+                s.width *= 0.6;
+            }
+            style_series(&self.out.rec, &s.path, &s.name, s.colour, s.width)?;
+        }
+        Ok(())
     }
 
     fn chunk(&mut self, chunk: &[FlexionSample]) -> anyhow::Result<()> {
@@ -357,11 +395,12 @@ impl<'a> FlexionWriter<'a> {
             .filter(|s| s.index % self.stride == 0 || s.index == last)
             .collect();
         let tl = Timelines::from_samples(scene.iter().map(|s| (s.motion.t, s.motion.theta)));
+        let root = format!("{}{SCENE}", self.prefix);
         for c in KneeCase::ALL {
-            log_leg_rows(&self.out.rec, self.model, c, self.frame, &tl, &scene)?;
+            log_leg_rows(&self.out.rec, &root, self.model, c, self.frame, &tl, &scene)?;
         }
         let condyle: Vec<ContactSample> = scene.iter().filter_map(|s| s.condyle).collect();
-        if condyle.len() == scene.len() {
+        if self.standalone && condyle.len() == scene.len() {
             log_condyle_rows(&self.out.rec, CONDYLE, &tl, &condyle)?;
         }
         self.shown.extend(scene.into_iter().copied());
@@ -370,6 +409,7 @@ impl<'a> FlexionWriter<'a> {
 
     fn end(&mut self) -> anyhow::Result<()> {
         let rec = &self.out.rec;
+        let root = format!("{}{SCENE}", self.prefix);
         for c in KneeCase::ALL {
             let path: Vec<Vector2<f64>> = self
                 .shown
@@ -377,11 +417,14 @@ impl<'a> FlexionWriter<'a> {
                 .map(|s| self.frame.point(self.model, s, s.case(c).knee.o))
                 .collect();
             rec.log_static(
-                leg_path(SCENE, c, LegPart::Path),
+                leg_path(&root, c, LegPart::Path),
                 &rerun::LineStrips2D::new([strip(&path)])
                     .with_colors([colour(style::case_colour(c, false))])
                     .with_radii([0.003]),
             )?;
+        }
+        if !self.standalone {
+            return Ok(());
         }
         let layout = layout(self.model, self.frame, &self.series, &self.shown);
         let tag = match self.frame {

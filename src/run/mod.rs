@@ -5,7 +5,7 @@
 
 mod summary;
 
-pub use summary::{CaseSummary, FlexionSummary, QUANTITIES, Quantity, ZERO_TOL};
+pub use summary::{CaseSummary, FlexionSummary, QUANTITIES, Quantity, ZERO_TOL, quantity};
 
 use nalgebra::Vector2;
 
@@ -208,18 +208,7 @@ impl<'m> FlexionRun<'m> {
         let m = self.model;
         let index = self.next;
         let motion = m.motion_at(index);
-        let checks = self.checks;
-        let cases = PerKnee::try_from_fn(|c| {
-            let dyad = &m.dyads[c];
-            let near = match dyad.assembly {
-                Assembly::Continuity => self.k_prev[c],
-                Assembly::NearestCi => dyad.k_fit,
-            };
-            let s = inverse_dynamics(&m.calf, &m.knees[c], dyad, &motion, near, checks)
-                .map_err(|u| crate::model::unreachable(dyad, c, &motion, u))?;
-            self.k_prev[c] = s.dyad.k;
-            Ok::<_, InputError>(s)
-        })?;
+        let cases = PerKnee::try_from_fn(|c| self.knee_step(c, &motion))?;
         let condyle = match self.condyle.as_mut() {
             Some(track) => Some(m.condyle.sample(&track.state(m, index, motion.theta)?)),
             None => None,
@@ -232,6 +221,42 @@ impl<'m> FlexionRun<'m> {
             cases,
             condyle,
         })
+    }
+
+    /// One knee at the next sample's motion (K by the assembly rule).
+    fn knee_step(&mut self, c: KneeCase, motion: &Motion) -> Result<CaseSample, InputError> {
+        let m = self.model;
+        let dyad = &m.dyads[c];
+        let near = match dyad.assembly {
+            Assembly::Continuity => self.k_prev[c],
+            Assembly::NearestCi => dyad.k_fit,
+        };
+        let s = inverse_dynamics(&m.calf, &m.knees[c], dyad, motion, near, self.checks)
+            .map_err(|u| crate::model::unreachable(dyad, c, motion, u))?;
+        self.k_prev[c] = s.dyad.k;
+        Ok(s)
+    }
+
+    /// The summary of one knee over the whole run, computing that knee only (the optimiser's
+    /// evaluation): the same summariser as [`FlexionRun::summarise`]; stance samples left out.
+    pub fn summarise_knee(mut self, case: KneeCase) -> Result<CaseSummary, RunError> {
+        let m = self.model;
+        let mut sum = CaseSummary::default();
+        let (mut r0, mut after_done) = (None, false);
+        while self.next < m.grid.len() {
+            if self.next % CHUNK == 0 && crate::interrupt::requested() {
+                return Err(RunError::Interrupted);
+            }
+            let motion = m.motion_at(self.next);
+            self.next += 1;
+            if m.motion.stance_at(motion.t) == Some(true) {
+                continue;
+            }
+            let c = self.knee_step(case, &motion)?;
+            sum.add(&c, motion.theta, *r0.get_or_insert(c.knee.r), after_done);
+            after_done |= motion.theta > ZERO_TOL;
+        }
+        Ok(sum)
     }
 
     /// Every sample in one vector.

@@ -25,8 +25,9 @@ pub struct CaseSummary {
     pub singular_samples: usize,
     /// Largest r − r(first sample) [m].
     pub r_growth: f64,
-    /// Smallest |bend| [rad].
+    /// Smallest |bend| [rad], and its cosine.
     pub min_abs_bend: f64,
+    pub max_bend_cos: f64,
     /// Largest Newton–Euler residual [N] and |power residual| [W].
     pub max_residual: f64,
     pub max_power_residual: f64,
@@ -43,6 +44,56 @@ pub struct CaseSummary {
 }
 
 impl CaseSummary {
+    /// Folds one knee's sample at θ into the summary: r₀ is r at the first sample,
+    /// `after_done` whether a sample with θ > 0 followed one with θ < 0 already.
+    pub fn add(&mut self, c: &crate::dynamics::CaseSample, th: f64, r0: f64, after_done: bool) {
+        self.r_growth = self.r_growth.max(c.knee.r - r0);
+        self.peak_abs_f_r_no_exo = self.peak_abs_f_r_no_exo.max(c.no_exo.f_r.abs());
+        self.peak_abs_f_theta_no_exo = self.peak_abs_f_theta_no_exo.max(c.no_exo.f_theta.abs());
+        self.peak_abs_tau_a_no_exo = self.peak_abs_tau_a_no_exo.max(c.no_exo.tau_a.abs());
+        // min |bend| ⇔ max u₁·u₂: the angle only where the cosine improves.
+        let cos = c.dyad.u1.dot(&c.dyad.u2);
+        if cos > self.max_bend_cos {
+            self.max_bend_cos = cos;
+            self.min_abs_bend = c.dyad.bend().abs();
+        }
+        let exo_f_r = c.exo.as_ref().ok().map(|e| e.loads.f_r);
+        match &c.exo {
+            Ok(e) => {
+                self.peak_abs_f_r_exo = self.peak_abs_f_r_exo.max(e.loads.f_r.abs());
+                self.peak_abs_f_theta_exo = self.peak_abs_f_theta_exo.max(e.loads.f_theta.abs());
+                self.peak_abs_tau_a_exo = self.peak_abs_tau_a_exo.max(e.loads.tau_a.abs());
+                if e.condition.is_finite() {
+                    self.max_condition = self.max_condition.max(e.condition);
+                }
+                let (dr, dt) = (
+                    e.loads.f_r - c.no_exo.f_r,
+                    e.loads.f_theta - c.no_exo.f_theta,
+                );
+                let da = e.loads.tau_a - c.no_exo.tau_a;
+                self.peak_abs_delta_f_r = self.peak_abs_delta_f_r.max(dr.abs());
+                self.peak_abs_delta_f_theta = self.peak_abs_delta_f_theta.max(dt.abs());
+                self.peak_abs_delta_tau_a = self.peak_abs_delta_tau_a.max(da.abs());
+                self.sum_sq_delta_f += dr * dr + dt * dt;
+                self.exo_samples += 1;
+                if let Some(c) = &e.check {
+                    self.max_residual = self.max_residual.max(c.residual[0].max(c.residual[1]));
+                    self.max_power_residual = self.max_power_residual.max(c.power_residual.abs());
+                }
+            }
+            Err(_) => self.singular_samples += 1,
+        }
+        if th < -ZERO_TOL {
+            self.f_r_before_zero = exo_f_r;
+            self.f_r_no_exo_before_zero = Some(c.no_exo.f_r);
+            self.theta_before_zero = Some(th);
+        } else if th > ZERO_TOL && !after_done && self.theta_before_zero.is_some() {
+            self.f_r_after_zero = exo_f_r;
+            self.f_r_no_exo_after_zero = Some(c.no_exo.f_r);
+            self.theta_after_zero = Some(th);
+        }
+    }
+
     /// RMS of (Δf_r, Δf_θ) over the non-singular samples, √(Σ(Δf_r² + Δf_θ²)/n) [N].
     pub fn rms_delta_f(&self) -> Option<f64> {
         (self.exo_samples > 0).then(|| (self.sum_sq_delta_f / self.exo_samples as f64).sqrt())
@@ -66,6 +117,7 @@ impl Default for CaseSummary {
             singular_samples: 0,
             r_growth: 0.0,
             min_abs_bend: f64::INFINITY,
+            max_bend_cos: f64::NEG_INFINITY,
             max_residual: 0.0,
             max_power_residual: 0.0,
             peak_abs_f_theta_no_exo: 0.0,
@@ -85,6 +137,12 @@ pub struct Quantity {
     pub name: &'static str,
     pub unit: &'static str,
     pub get: fn(&CaseSummary) -> Option<f64>,
+}
+
+impl std::fmt::Debug for Quantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name)
+    }
 }
 
 /// The per-run summary quantities, in CSV column order.
@@ -160,6 +218,11 @@ pub const QUANTITIES: [Quantity; 13] = [
     },
 ];
 
+/// The quantity of that name.
+pub fn quantity(name: &str) -> Option<&'static Quantity> {
+    QUANTITIES.iter().find(|q| q.name == name)
+}
+
 /// Per-run summary of both knees, over the swing samples when stance is known (the model has
 /// no foot contact: its loads in stance are not the knee's).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -188,50 +251,12 @@ impl FlexionSummary {
             return;
         }
         self.samples += 1;
-        let th = s.motion.theta;
+        let after_done = self.after_done;
         for (case, c) in s.cases.iter() {
-            let sum = &mut self.cases[case];
             let r0 = *self.r_start[case].get_or_insert(c.knee.r);
-            sum.r_growth = sum.r_growth.max(c.knee.r - r0);
-            sum.peak_abs_f_r_no_exo = sum.peak_abs_f_r_no_exo.max(c.no_exo.f_r.abs());
-            sum.peak_abs_f_theta_no_exo = sum.peak_abs_f_theta_no_exo.max(c.no_exo.f_theta.abs());
-            sum.peak_abs_tau_a_no_exo = sum.peak_abs_tau_a_no_exo.max(c.no_exo.tau_a.abs());
-            sum.min_abs_bend = sum.min_abs_bend.min(c.dyad.bend.abs());
-            let exo_f_r = c.exo.as_ref().ok().map(|e| e.loads.f_r);
-            match &c.exo {
-                Ok(e) => {
-                    sum.peak_abs_f_r_exo = sum.peak_abs_f_r_exo.max(e.loads.f_r.abs());
-                    sum.peak_abs_f_theta_exo = sum.peak_abs_f_theta_exo.max(e.loads.f_theta.abs());
-                    sum.peak_abs_tau_a_exo = sum.peak_abs_tau_a_exo.max(e.loads.tau_a.abs());
-                    sum.max_condition = sum.max_condition.max(e.condition);
-                    let (dr, dt) = (
-                        e.loads.f_r - c.no_exo.f_r,
-                        e.loads.f_theta - c.no_exo.f_theta,
-                    );
-                    let da = e.loads.tau_a - c.no_exo.tau_a;
-                    sum.peak_abs_delta_f_r = sum.peak_abs_delta_f_r.max(dr.abs());
-                    sum.peak_abs_delta_f_theta = sum.peak_abs_delta_f_theta.max(dt.abs());
-                    sum.peak_abs_delta_tau_a = sum.peak_abs_delta_tau_a.max(da.abs());
-                    sum.sum_sq_delta_f += dr * dr + dt * dt;
-                    sum.exo_samples += 1;
-                    if let Some(c) = &e.check {
-                        sum.max_residual = sum.max_residual.max(c.residual[0].max(c.residual[1]));
-                        sum.max_power_residual = sum.max_power_residual.max(c.power_residual.abs());
-                    }
-                }
-                Err(_) => sum.singular_samples += 1,
-            }
-            if th < -ZERO_TOL {
-                sum.f_r_before_zero = exo_f_r;
-                sum.f_r_no_exo_before_zero = Some(c.no_exo.f_r);
-                sum.theta_before_zero = Some(th);
-            } else if th > ZERO_TOL && !self.after_done && sum.theta_before_zero.is_some() {
-                sum.f_r_after_zero = exo_f_r;
-                sum.f_r_no_exo_after_zero = Some(c.no_exo.f_r);
-                sum.theta_after_zero = Some(th);
-            }
+            self.cases[case].add(c, s.motion.theta, r0, after_done);
         }
-        if th > ZERO_TOL {
+        if s.motion.theta > ZERO_TOL {
             self.after_done = true;
         }
     }

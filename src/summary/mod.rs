@@ -319,6 +319,29 @@ pub fn contact_summary(model: &Model) -> Result<ContactSummary, InputError> {
     })
 }
 
+/// The loads the exoskeleton adds, per knee, in full precision (what `kneesim optimize`
+/// minimises; `kneesim summary --params BEST.toml` reproduces its objective exactly).
+pub fn objectives(fs: &FlexionSummary) -> String {
+    let mut s = String::from("the exoskeleton's added loads (Δ = with − without), full precision:\n");
+    for c in KneeCase::ALL {
+        let cs = fs.case(c);
+        let v = |q: &str| {
+            crate::run::quantity(q)
+                .and_then(|q| (q.get)(cs))
+                .map_or("undefined".to_owned(), |x| format!("{x}"))
+        };
+        let _ = writeln!(
+            s,
+            "  {:<4} peak_abs_delta_f_r = {} N | peak_abs_delta_tau_a = {} N·m | rms_delta_f = {} N",
+            c.label(),
+            v("peak_abs_delta_f_r"),
+            v("peak_abs_delta_tau_a"),
+            v("rms_delta_f")
+        );
+    }
+    s
+}
+
 /// A value to `prec` decimals (no "-0.000"), or "singular" where there is none.
 fn opt(v: Option<f64>, w: usize, prec: usize) -> String {
     match v {
@@ -473,6 +496,7 @@ impl std::fmt::Display for Summary {
             );
         }
         let _ = writeln!(s, "(the paper: r grows by about 30 mm, Fig. 5)");
+        s.push_str(&objectives(fs));
         let _ = writeln!(s);
         let c = &self.contact;
         let _ = writeln!(s, "Contact position from the IPTC [mm] (Fig. 3)");

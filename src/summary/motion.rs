@@ -126,6 +126,7 @@ impl std::fmt::Display for MotionSummary {
             s,
             "(Δ = with the exoskeleton − without; forces in N, f_r > 0: bone in compression)"
         );
+        s.push_str(&super::objectives(fs));
         let _ = writeln!(s);
         for c in KneeCase::ALL {
             let cs = fs.case(c);
