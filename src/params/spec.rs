@@ -395,9 +395,10 @@ pub const SPEC: &[Field] = &[
         "flexion angle where the contact passes from the extension to the flexion facet"),
     float!("contact.model1.roll_slide_ratio", contact.model1.roll_slide_ratio, "1", Excl(0.0), Incl(1000.0), 1.7,
         "constant s_roll/s_slide (λ = 1 − 1/ratio; below 1 the contact moves forwards on the tibia)"),
-    float!("contact.model2.major_mm", contact.model2.major_mm, "mm", Excl(0.0), Incl(500.0), 25.3,
+    float!("contact.model2.major_mm", contact.model2.major_mm, "mm", Incl(1.0), Incl(500.0), 25.3,
         "Model 2 femoral ellipse semi-axis along the plateau"),
-    float!("contact.model2.minor_mm", contact.model2.minor_mm, "mm", Excl(0.0), KeyIncl("contact.model2.major_mm"), 21.1,
+    // At least 1 mm: a much flatter ellipse (major/minor above ~10⁶) stalls the contact integration.
+    float!("contact.model2.minor_mm", contact.model2.minor_mm, "mm", Incl(1.0), KeyIncl("contact.model2.major_mm"), 21.1,
         "Model 2 femoral ellipse semi-axis across the plateau"),
     float!("contact.model3.femur_major_mm", contact.model3.femur_major_mm, "mm", Excl(0.0), Incl(500.0), 33.6,
         "Model 3 femoral ellipse major semi-axis"),
