@@ -481,7 +481,8 @@ pub const LIMITS: &[Limit] = &[
             let changes = signs.contains(&0.0) || signs.windows(2).any(|w| w[0].signum() != w[1].signum());
             changes.then(|| format!(
                 "contact.model3.eq7_roll = {:?}: its θ-derivative changes sign or vanishes between {:.1}° and {:.1}° \
-                 (the range of trajectory.theta_start_deg..theta_end_deg and contact.theta_min_deg..theta_max_deg), \
+                 (the range of trajectory.theta_start_deg..trajectory.theta_end_deg and \
+                 contact.theta_min_deg..contact.theta_max_deg), \
                  so the sliding law λ = 1 + s′_slide/s′_roll is undefined there",
                 p.contact.model3.eq7_roll, lo.to_degrees(), hi.to_degrees()
             ))
