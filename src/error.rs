@@ -61,7 +61,7 @@ pub enum InputError {
         "trajectory.dt_s = {dt:?} s gives {samples} samples; the output would need about \
          {need_mib:.1} MiB, more than recording.max_output_mib = {limit_mib} MiB: {}",
         match min_dt {
-            Some(d) => format!("use dt_s >= {d:.4e} s or raise the limit"),
+            Some(d) => format!("use dt_s >= {} s or raise the limit", fmt_at_least(*d)),
             None => format!(
                 "the parts that do not depend on dt already need {fixed_mib:.1} MiB: raise the \
                  limit or coarsen contact.step_deg"
@@ -114,6 +114,16 @@ impl InputError {
             _ => Vec::new(),
         }
     }
+}
+
+/// `x` rounded up to 5 significant digits, for advice such as "use dt_s >= X": the printed X
+/// itself must satisfy the limit (rounding to nearest could print a value just below it).
+pub(crate) fn fmt_at_least(x: f64) -> String {
+    if !(x.is_finite() && x > 0.0) {
+        return format!("{x:e}");
+    }
+    let scale = 10f64.powi(4 - x.log10().floor() as i32);
+    format!("{:.4e}", (x * scale).ceil() / scale)
 }
 
 /// What a run (a flexion, a sweep, a recording) can fail with.
