@@ -328,11 +328,17 @@ impl Model {
         let lower = self.params.exo.lower_link_length_m;
         for (case, dyad) in self.dyads.iter() {
             if dyad.l2 > lower {
+                let source = match (case, self.params.knee.r_pj_mm, self.params.knee.r_source) {
+                    (KneeCase::Pj, Some(_), _) => "knee.r_pj_mm",
+                    (_, _, RSource::Eq8) => "knee.eq8_mm at exo.theta_align_deg",
+                    (_, _, RSource::Model3) => "knee.r_source = model3 at exo.theta_align_deg",
+                };
                 return Err(InputError::OutOfRange {
                     field: "exo.lower_link_length_m".into(),
                     value: fmt_num(lower),
                     allowed: format!(
-                        ">= |KO| = L2 = {:.6} m ({} r at theta_align): the lower link must reach O",
+                        ">= |KO| = L2 = {:.6} m ({} r at theta_align, set by {source}): the lower \
+                         link must reach O",
                         dyad.l2,
                         case.label()
                     ),
