@@ -94,16 +94,30 @@ impl ContactScenario {
     }
 }
 
+/// Every key of contact model `n` (1 to 3), in SPEC order.
+fn model_keys(n: usize) -> Vec<String> {
+    let prefix = format!("contact.model{n}.");
+    crate::params::SPEC
+        .iter()
+        .filter(|f| f.key.starts_with(&prefix))
+        .map(|f| f.key.to_owned())
+        .collect()
+}
+
 /// A contact-integration failure as an input error naming the model's keys.
 pub fn contact_input_error(model_index: usize, e: ContactError) -> InputError {
-    InputError::Limit {
-        keys: vec![format!("contact.model{}", model_index + 1)],
-        message: format!(
-            "contact.model{}.*: the contact kinematics cannot be integrated over \
-             contact.theta_min_deg..theta_max_deg with this geometry ({e})",
-            model_index + 1
-        ),
-    }
+    let model = model_keys(model_index + 1);
+    let message = format!(
+        "{}: the contact kinematics cannot be integrated over \
+         contact.theta_min_deg..contact.theta_max_deg with this geometry ({e})",
+        model.join(", ")
+    );
+    let mut keys = model;
+    keys.extend([
+        "contact.theta_min_deg".to_owned(),
+        "contact.theta_max_deg".to_owned(),
+    ]);
+    InputError::Limit { keys, message }
 }
 
 /// What the recordings need besides the model's values.
@@ -188,7 +202,8 @@ fn check_condyle(condyle: &ContactModel, p: &Params) -> Result<(), InputError> {
             value: format!("{:?}", p.contact.model3.eq7_slide),
             allowed: format!(
                 "coefficients whose sliding law λ = 1 + s′_slide/s′_roll lets the contact move at \
-                 θ = 0 (here λ(0) = {lambda:.3} gives κ_A + λκ_B = {k0:.3e} ≤ 0)"
+                 θ = 0 (here λ(0) = {lambda:.3} gives κ_A + λκ_B = {k0:.3e} ≤ 0 with {})",
+                model_keys(3).join(", ")
             ),
         });
     }
@@ -205,8 +220,9 @@ fn check_condyle(condyle: &ContactModel, p: &Params) -> Result<(), InputError> {
                 field: field.to_owned(),
                 value: fmt_num(deg),
                 allowed: format!(
-                    "an angle Model 3's contact kinematics reach from 0° with contact.model3's \
-                 geometry and Eq. 7 sliding law ({e})"
+                    "an angle Model 3's contact kinematics reach from 0° with its geometry and \
+                     Eq. 7 sliding law ({}): {e}",
+                    model_keys(3).join(", ")
                 ),
             })?;
     }
