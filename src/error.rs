@@ -102,13 +102,14 @@ impl InputError {
         }
     }
 
-    /// The keys this error names (empty where it names none).
+    /// The keys this error names (empty where it names none); an element of a list
+    /// (`knee.eq8_mm[2]`) counts as its key.
     pub fn keys(&self) -> Vec<&str> {
         match self {
             Self::UnknownKey { key, .. } => vec![key],
             Self::BadValue { field, .. }
             | Self::OutOfRange { field, .. }
-            | Self::NotNumeric { field } => vec![field],
+            | Self::NotNumeric { field } => vec![field.split('[').next().unwrap_or(field)],
             Self::Limit { keys, .. } => keys.iter().map(String::as_str).collect(),
             Self::TooLarge { .. } => vec!["trajectory.dt_s", "recording.max_output_mib"],
             _ => Vec::new(),
