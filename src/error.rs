@@ -46,7 +46,8 @@ pub enum InputError {
     #[error(
         "the exoskeleton cannot reach the calf at {posture}: |AO| = {ao_m:.6} m but the links \
          (L1 = {l1_m:.6} m, L2 = {l2_m:.6} m) reach only {min_m:.6} to {max_m:.6} m; change \
-         exo.upper_link_length_m, exo.theta_align_deg or the knee's r(θ)"
+         exo.upper_link_length_m, exo.theta_align_deg or the knee's r(θ) (knee.eq8_mm, \
+         knee.r_source)"
     )]
     Unreachable {
         posture: String,
@@ -112,6 +113,12 @@ impl InputError {
             | Self::NotNumeric { field } => vec![field.split('[').next().unwrap_or(field)],
             Self::Limit { keys, .. } => keys.iter().map(String::as_str).collect(),
             Self::TooLarge { .. } => vec!["trajectory.dt_s", "recording.max_output_mib"],
+            Self::Unreachable { .. } => vec![
+                "exo.upper_link_length_m",
+                "exo.theta_align_deg",
+                "knee.eq8_mm",
+                "knee.r_source",
+            ],
             _ => Vec::new(),
         }
     }
