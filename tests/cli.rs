@@ -1,1 +1,1030 @@
-//! placeholder
+//! The command line end to end (exit codes 0 success, 1 failure while running, 2 invalid input;
+//! messages naming the key; no partial files left behind; sweeps, shards, `kneesim params`),
+//! and the checks that need the recordings: the size limit and atomic writes.
+//!
+//! Expected values come from the documentation (`kneesim --help`, the spec's ranges, MODEL.md
+//! conventions quoted in `src/`), never from the program's own output.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use kneesim::app::write_recordings;
+use kneesim::params::{LIMITS, SPEC};
+use kneesim::recording::{Out, RecordingKind, check_size, check_sweep_size, write_atomically};
+use kneesim::{InputError, Model, Params, RecordingFile, RunError};
+use tempfile::TempDir;
+
+// ---------------------------------------------------------------------------------------------
+// Helpers
+// ---------------------------------------------------------------------------------------------
+
+/// The default parameters with `edits` applied through [`Params::set`].
+fn params(edits: &[(&str, &str)]) -> Params {
+    let mut p = Params::default();
+    for (k, v) in edits {
+        p.set(k, v)
+            .unwrap_or_else(|e| panic!("--set {k}={v} rejected: {e}"));
+    }
+    p
+}
+
+/// Runs `kneesim` in `cwd` (so that default output paths stay inside the test's directory).
+fn kneesim(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_kneesim"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("kneesim runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Files a failed run must not leave anywhere under `root`: recordings, CSVs, temporary
+/// `*.partial` files and write probes.
+fn leftovers(root: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+                continue;
+            }
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if name.ends_with(".rrd")
+                || name.ends_with(".csv")
+                || name.contains(".partial")
+                || name.starts_with(".kneesim")
+            {
+                found.push(path);
+            }
+        }
+    }
+    found
+}
+
+/// Every file name in `dir` (hidden ones included), sorted.
+fn file_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("readable directory")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Asserts exit code 2, every fragment in stderr, and nothing written under `root`.
+#[track_caller]
+fn assert_invalid_input(o: &Output, fragments: &[&str], root: &Path) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    for f in fragments {
+        assert!(err.contains(f), "stderr lacks `{f}`: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    let left = leftovers(root);
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+#[track_caller]
+fn assert_success(o: &Output) {
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(o));
+}
+
+/// The parameters embedded in a recording (its `parameters` text without the comments).
+fn embedded_params(file: &RecordingFile) -> Params {
+    let embedded = file.text("parameters").expect("parameters");
+    let toml_part = embedded
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .collect::<Vec<_>>()
+        .join("\n");
+    Params::from_toml_str(&toml_part).expect("embedded parameters parse")
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. Invalid input: exit code 2, the key named, nothing written
+// ---------------------------------------------------------------------------------------------
+
+mod invalid_input {
+    use super::*;
+
+    /// An invalid value in a `--params` file.
+    #[test]
+    fn invalid_params_file() {
+        let tmp = TempDir::new().unwrap();
+        std::fs::write(tmp.path().join("p.toml"), "[exo]\neta_kg_per_m = -1.5\n").unwrap();
+        let o = kneesim(
+            tmp.path(),
+            &[
+                "record",
+                "--params",
+                "p.toml",
+                "--only",
+                "flexion",
+                "--out-dir",
+                "out",
+            ],
+        );
+        assert_invalid_input(&o, &["exo.eta_kg_per_m = -1.5", "0 to 50"], tmp.path());
+        // `params` validates too.
+        let o = kneesim(tmp.path(), &["params", "--params", "p.toml"]);
+        assert_invalid_input(&o, &["exo.eta_kg_per_m = -1.5"], tmp.path());
+    }
+
+    /// A broken or missing `--params` file names the file.
+    #[test]
+    fn unreadable_params_file() {
+        let tmp = TempDir::new().unwrap();
+        std::fs::write(tmp.path().join("broken.toml"), "[exo\n").unwrap();
+        let o = kneesim(
+            tmp.path(),
+            &["record", "--params", "broken.toml", "--out-dir", "out"],
+        );
+        assert_invalid_input(&o, &["broken.toml"], tmp.path());
+        let o = kneesim(tmp.path(), &["summary", "--params", "missing.toml"]);
+        assert_invalid_input(&o, &["missing.toml"], tmp.path());
+    }
+
+    /// `--set exo.eta_kg_per_m=-1` and the equivalent `--eta=-1`; `--dt 0`; a `--set` without
+    /// a value.
+    #[test]
+    fn invalid_set_and_flag() {
+        let tmp = TempDir::new().unwrap();
+        let base = [
+            "record",
+            "--only",
+            "flexion",
+            "--out-dir",
+            "out",
+            "--dt",
+            "0.01",
+        ];
+        let o = kneesim(
+            tmp.path(),
+            &[&base[..], &["--set", "exo.eta_kg_per_m=-1"]].concat(),
+        );
+        assert_invalid_input(&o, &["exo.eta_kg_per_m = -1", "0 to 50"], tmp.path());
+        let o = kneesim(tmp.path(), &[&base[..], &["--eta=-1"]].concat());
+        assert_invalid_input(&o, &["exo.eta_kg_per_m = -1", "0 to 50"], tmp.path());
+        let o = kneesim(
+            tmp.path(),
+            &[
+                "record",
+                "--only",
+                "flexion",
+                "--out-dir",
+                "out",
+                "--dt",
+                "0",
+            ],
+        );
+        assert_invalid_input(&o, &["trajectory.dt_s = 0", "> 0"], tmp.path());
+        let o = kneesim(tmp.path(), &[&base[..], &["--set", "eta"]].concat());
+        assert_invalid_input(&o, &["--set", "KEY=VALUE"], tmp.path());
+        let o = kneesim(
+            tmp.path(),
+            &[&base[..], &["--set", "knee.r_source=eq9"]].concat(),
+        );
+        assert_invalid_input(&o, &["knee.r_source", "\"eq8\" or \"model3\""], tmp.path());
+    }
+
+    /// The cases on the command line: each is exit code 2 naming the key that was set,
+    /// before anything is written.
+    #[test]
+    fn huge_values_name_the_key() {
+        let tmp = TempDir::new().unwrap();
+        for (key, allowed) in [
+            ("contact.model1.flexion_radius_mm", "1 to 500"),
+            ("contact.model2.major_mm", "1 to 500"),
+            ("trajectory.t_acc_s", "> 0 and <= 600"),
+            ("eta_sweep.eta_max_kg_per_m", "<= 50"),
+        ] {
+            let set = format!("{key}=1e12");
+            let o = kneesim(tmp.path(), &["record", "--out-dir", "out", "--set", &set]);
+            assert_invalid_input(
+                &o,
+                &[&format!("{key} = 1000000000000 is out of range"), allowed],
+                tmp.path(),
+            );
+            let o = kneesim(tmp.path(), &["summary", "--set", &set]);
+            assert_invalid_input(&o, &[key], tmp.path());
+        }
+    }
+
+    /// Unknown keys on the command line and in files get a suggestion.
+    #[test]
+    fn unknown_key_suggestion() {
+        let tmp = TempDir::new().unwrap();
+        let o = kneesim(
+            tmp.path(),
+            &["record", "--out-dir", "out", "--set", "exo.etaa_kg_per_m=1"],
+        );
+        assert_invalid_input(
+            &o,
+            &["exo.etaa_kg_per_m", "did you mean `exo.eta_kg_per_m`?"],
+            tmp.path(),
+        );
+        let o = kneesim(tmp.path(), &["params", "--set", "exo.etaa=1"]);
+        assert_invalid_input(
+            &o,
+            &["`exo.etaa`", "did you mean `exo.eta_kg_per_m`?"],
+            tmp.path(),
+        );
+        std::fs::write(tmp.path().join("p.toml"), "[trajectory]\ndt = 0.01\n").unwrap();
+        let o = kneesim(
+            tmp.path(),
+            &["record", "--params", "p.toml", "--out-dir", "out"],
+        );
+        assert_invalid_input(
+            &o,
+            &["trajectory.dt", "did you mean `trajectory.dt_s`?"],
+            tmp.path(),
+        );
+    }
+
+    /// An output directory that cannot be created (its parent is a regular file).
+    #[test]
+    fn unwritable_output_dir() {
+        let tmp = TempDir::new().unwrap();
+        std::fs::write(tmp.path().join("blocker"), "a file").unwrap();
+        let o = kneesim(
+            tmp.path(),
+            &[
+                "record",
+                "--only",
+                "flexion",
+                "--dt",
+                "0.01",
+                "--out-dir",
+                "blocker/out",
+            ],
+        );
+        assert_invalid_input(&o, &["output directory", "blocker/out"], tmp.path());
+        let o = kneesim(
+            tmp.path(),
+            &[
+                "record",
+                "--only",
+                "contact",
+                "--out-dir",
+                "out",
+                "--export-csv",
+                "blocker/csv",
+            ],
+        );
+        assert_invalid_input(&o, &["output directory", "blocker/csv"], tmp.path());
+        let o = kneesim(
+            tmp.path(),
+            &[
+                "sweep",
+                "--vary",
+                "eta=0,1",
+                "--dt",
+                "0.01",
+                "--quiet",
+                "--out-dir",
+                "blocker/out",
+            ],
+        );
+        assert_invalid_input(&o, &["output directory", "blocker/out"], tmp.path());
+        let mut names = file_names(tmp.path());
+        names.retain(|n| n != "out");
+        assert_eq!(names, ["blocker"]);
+    }
+
+    /// Recordings larger than the limit are refused before anything is written.
+    #[test]
+    fn too_large_recording() {
+        let tmp = TempDir::new().unwrap();
+        let o = kneesim(
+            tmp.path(),
+            &[
+                "record",
+                "--only",
+                "flexion",
+                "--out-dir",
+                "out",
+                "--set",
+                "recording.max_output_mib=1",
+            ],
+        );
+        assert_invalid_input(
+            &o,
+            &[
+                "trajectory.dt_s",
+                "2001 samples",
+                "recording.max_output_mib = 1 MiB",
+            ],
+            tmp.path(),
+        );
+        assert!(!tmp.path().join("out").exists());
+    }
+
+    /// A trajectory Model 3's condyle cannot follow is invalid input (exit 2), found before
+    /// anything runs — not a failure while running (exit 1). The default s_roll fit keeps its
+    /// slope only up to about 140°.
+    #[test]
+    fn trajectory_beyond_the_condyle_is_invalid_input() {
+        let tmp = TempDir::new().unwrap();
+        let o = kneesim(
+            tmp.path(),
+            &[
+                "record",
+                "--only",
+                "flexion",
+                "--out-dir",
+                "out",
+                "--dt",
+                "0.01",
+                "--set",
+                "trajectory.theta_end_deg=150",
+            ],
+        );
+        assert_invalid_input(
+            &o,
+            &["trajectory.theta_end_deg", "contact.model3.eq7_roll"],
+            tmp.path(),
+        );
+    }
+
+    /// An absurd dt is refused, not run with zero samples (nor with a panic).
+    #[test]
+    fn absurd_dt_on_the_command_line() {
+        let tmp = TempDir::new().unwrap();
+        let o = kneesim(
+            tmp.path(),
+            &[
+                "record",
+                "--only",
+                "flexion",
+                "--out-dir",
+                "out",
+                "--dt",
+                "1e-20",
+            ],
+        );
+        assert_invalid_input(&o, &["trajectory.dt_s", "samples"], tmp.path());
+        let o = kneesim(tmp.path(), &["summary", "--dt", "1e-20"]);
+        assert_invalid_input(&o, &["trajectory.dt_s"], tmp.path());
+    }
+
+    /// Every point of a sweep is validated before any run: an invalid η anywhere is exit 2.
+    #[test]
+    fn sweep_with_an_invalid_point() {
+        let tmp = TempDir::new().unwrap();
+        let o = kneesim(
+            tmp.path(),
+            &[
+                "sweep",
+                "--vary",
+                "eta=-1:1:1",
+                "--out-dir",
+                "out",
+                "--quiet",
+                "--dt",
+                "0.01",
+            ],
+        );
+        assert_invalid_input(&o, &["exo.eta_kg_per_m = -1", "0 to 50"], tmp.path());
+        assert!(!tmp.path().join("out").exists());
+    }
+
+    /// Bad `--vary` and `--shard` specifications, and varying a key that is not a number.
+    #[test]
+    fn bad_sweep_flags() {
+        let tmp = TempDir::new().unwrap();
+        let run = |extra: &[&str]| {
+            kneesim(
+                tmp.path(),
+                &[
+                    &["sweep", "--quiet", "--out-dir", "out", "--dt", "0.01"][..],
+                    extra,
+                ]
+                .concat(),
+            )
+        };
+        assert_invalid_input(
+            &run(&["--vary", "eta=1:0:0.5"]),
+            &["--vary", "STOP >= START"],
+            tmp.path(),
+        );
+        assert_invalid_input(
+            &run(&["--vary", "eta=0,abc"]),
+            &["--vary", "`abc`"],
+            tmp.path(),
+        );
+        assert_invalid_input(
+            &run(&["--vary", "etaa=0,1"]),
+            &["did you mean `exo.eta_kg_per_m`?"],
+            tmp.path(),
+        );
+        assert_invalid_input(
+            &run(&["--vary", "knee.r_source=0,1"]),
+            &["knee.r_source is not a number"],
+            tmp.path(),
+        );
+        assert_invalid_input(
+            &run(&["--vary", "eta=0,1", "--shard", "0/2"]),
+            &["--shard", "0/2"],
+            tmp.path(),
+        );
+        assert!(!tmp.path().join("out").exists());
+    }
+
+    /// Command-line usage errors are invalid input too (clap's exit code 2).
+    #[test]
+    fn usage_errors() {
+        let tmp = TempDir::new().unwrap();
+        let o = kneesim(tmp.path(), &["record", "--no-such-flag"]);
+        assert_invalid_input(&o, &["--no-such-flag"], tmp.path());
+        let o = kneesim(tmp.path(), &["record", "--eta", "abc"]);
+        assert_invalid_input(&o, &["--eta"], tmp.path());
+        let o = kneesim(tmp.path(), &["sweep"]);
+        assert_invalid_input(&o, &["--vary"], tmp.path());
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Failures while running: exit code 1, nothing partial left behind
+// ---------------------------------------------------------------------------------------------
+
+/// A file that cannot be put in place (a directory is in the way) is a failure while running:
+/// exit code 1, the file named, no temporary file left behind, and the other recordings that
+/// were complete are kept.
+#[test]
+fn write_failure_is_exit_1_and_leaves_nothing_partial() {
+    let tmp = TempDir::new().unwrap();
+    let out = tmp.path().join("out");
+    std::fs::create_dir_all(out.join("flexion.rrd")).unwrap();
+    let o = kneesim(
+        tmp.path(),
+        &[
+            "record",
+            "--only",
+            "contact",
+            "--only",
+            "flexion",
+            "--out-dir",
+            "out",
+            "--dt",
+            "0.01",
+        ],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("flexion.rrd"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(file_names(&out), ["contact.rrd", "flexion.rrd"]);
+    assert!(
+        out.join("flexion.rrd").is_dir(),
+        "the directory is left alone"
+    );
+    RecordingFile::open(out.join("contact.rrd")).expect("the finished recording is complete");
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. Successful runs: exit code 0, exactly the files documented
+// ---------------------------------------------------------------------------------------------
+
+/// `kneesim params` prints the defaults as TOML that reads back as the defaults, every key
+/// documented with its allowed values; flags and `--set` override single values.
+#[test]
+fn params_prints_the_defaults() {
+    let tmp = TempDir::new().unwrap();
+    let o = kneesim(tmp.path(), &["params"]);
+    assert_success(&o);
+    let text = stdout(&o);
+    assert_eq!(
+        Params::from_toml_str(&text).expect("TOML"),
+        Params::default()
+    );
+    for f in SPEC {
+        let (_, leaf) = f.key.rsplit_once('.').unwrap();
+        let doc = format!("# {} (allowed: {}", f.doc, f.allowed(None));
+        let i = text
+            .find(&doc)
+            .unwrap_or_else(|| panic!("{}: no `{doc}` (is the binary this tree's?)", f.key));
+        let next = text[i..].lines().nth(1).expect("a value line");
+        assert!(
+            next.starts_with(&format!("{leaf} = ")) || next.starts_with(&format!("# {leaf} = ")),
+            "{}: `{next}`",
+            f.key
+        );
+    }
+    for l in LIMITS {
+        assert!(text.contains(&format!("also {}", l.doc)), "{}", l.doc);
+    }
+    // Absent optional keys show the model's value: θ_align stands for θ_start.
+    assert!(text.contains("\n# theta_align_deg = -5.0\n"), "{text}");
+
+    let o = kneesim(tmp.path(), &["params", "--eta", "1.0", "--set", "dt=0.002"]);
+    assert_success(&o);
+    let mut expected = Params::default();
+    expected.exo.eta_kg_per_m = 1.0;
+    expected.trajectory.dt_s = 0.002;
+    assert_eq!(Params::from_toml_str(&stdout(&o)).expect("TOML"), expected);
+    assert!(file_names(tmp.path()).is_empty(), "params writes no files");
+}
+
+/// `kneesim params` for parameters that validate but build no model (the exoskeleton cannot
+/// reach the calf) still prints them, says why on stderr, and shows absent keys by what they
+/// stand for.
+#[test]
+fn params_for_parameters_that_build_no_model() {
+    let tmp = TempDir::new().unwrap();
+    let o = kneesim(
+        tmp.path(),
+        &["params", "--set", "exo.upper_link_length_m=0.001"],
+    );
+    assert_success(&o);
+    let err = stderr(&o);
+    assert!(
+        err.contains("cannot reach") && err.contains("exo.upper_link_length_m"),
+        "{err}"
+    );
+    let text = stdout(&o);
+    assert!(
+        text.contains("\n# theta_align_deg = (absent: theta_start_deg)\n"),
+        "{text}"
+    );
+    assert_eq!(
+        Params::from_toml_str(&text).expect("TOML"),
+        params(&[("exo.upper_link_length_m", "0.001")])
+    );
+}
+
+/// `record --only flexion --dt 0.01` leaves exactly `flexion.rrd`, complete: 2 s every
+/// 10 ms is 201 samples from −5° to 115°, and the embedded parameters say dt = 0.01.
+#[test]
+fn record_flexion() {
+    let tmp = TempDir::new().unwrap();
+    let out = tmp.path().join("out");
+    let o = kneesim(
+        tmp.path(),
+        &[
+            "record",
+            "--only",
+            "flexion",
+            "--out-dir",
+            "out",
+            "--dt",
+            "0.01",
+        ],
+    );
+    assert_success(&o);
+    assert_eq!(file_names(&out), ["flexion.rrd"]);
+    assert_eq!(file_names(tmp.path()), ["out"]);
+    let file = RecordingFile::open(out.join("flexion.rrd")).expect("readable");
+    let theta = file.series("trajectory/theta").expect("θ series");
+    assert_eq!(theta.len(), 201);
+    assert!((theta[0].value + 5.0).abs() < 1e-9 && theta[0].time == 0.0);
+    assert!((theta[200].value - 115.0).abs() < 1e-9 && (theta[200].time - 2.0).abs() < 1e-9);
+    assert_eq!(embedded_params(&file), params(&[("dt", "0.01")]));
+}
+
+/// `record --only contact --export-csv DIR`: the recording and, beside it in DIR, every
+/// scalar it received.
+#[test]
+fn record_with_csv_export() {
+    let tmp = TempDir::new().unwrap();
+    let o = kneesim(
+        tmp.path(),
+        &[
+            "record",
+            "--only",
+            "contact",
+            "--out-dir",
+            "out",
+            "--export-csv",
+            "csv",
+        ],
+    );
+    assert_success(&o);
+    assert_eq!(file_names(&tmp.path().join("out")), ["contact.rrd"]);
+    assert_eq!(file_names(&tmp.path().join("csv")), ["contact.csv"]);
+    let text = std::fs::read_to_string(tmp.path().join("csv/contact.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("entity,time_s,theta_mdeg,eta_g_per_m,value")
+    );
+    assert!(
+        lines.count() > 1000,
+        "contact.rrd holds 30 series over 501 angles"
+    );
+}
+
+/// Parses a sweep CSV into rows of fields, checking every row has the header's width.
+fn csv_rows(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    for r in &rows {
+        assert_eq!(r.len(), header.len(), "{r:?}");
+    }
+    (header, rows)
+}
+
+/// `sweep --vary eta=0:1:0.5`: three runs (both ends included), a recording and a CSV.
+#[test]
+fn sweep_writes_recording_and_csv() {
+    let tmp = TempDir::new().unwrap();
+    let out = tmp.path().join("out");
+    let o = kneesim(
+        tmp.path(),
+        &[
+            "sweep",
+            "--vary",
+            "eta=0:1:0.5",
+            "--out-dir",
+            "out",
+            "--quiet",
+            "--curves",
+            "never",
+        ],
+    );
+    assert_success(&o);
+    assert_eq!(file_names(&out), ["sweep.csv", "sweep.rrd"]);
+    let text = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let (header, rows) = csv_rows(&text);
+    assert_eq!(&header[..2], ["run", "exo.eta_kg_per_m"]);
+    assert_eq!(rows.len(), 3);
+    for (i, (row, eta)) in rows.iter().zip([0.0, 0.5, 1.0]).enumerate() {
+        assert_eq!(row[0], i.to_string());
+        assert_eq!(row[1].parse::<f64>().unwrap(), eta);
+    }
+    // A massless exoskeleton (η = 0) exerts no force: peak f_r is the same with and without.
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("{name}"))
+    };
+    for knee in ["bjk", "pj"] {
+        let with: f64 = rows[0][col(&format!("{knee}_peak_abs_f_r_exo"))]
+            .parse()
+            .unwrap();
+        let without: f64 = rows[0][col(&format!("{knee}_peak_abs_f_r_no_exo"))]
+            .parse()
+            .unwrap();
+        assert!(
+            (with - without).abs() <= 1e-9 * without.abs(),
+            "{knee}: {with} vs {without}"
+        );
+    }
+    let file = RecordingFile::open(out.join("sweep.rrd")).expect("readable");
+    assert!(file.text("parameters").unwrap().contains("eta=0:1:0.5"));
+}
+
+/// Shards 1/2 and 2/2 concatenated are the unsharded CSV; shard 3/2 is invalid input.
+#[test]
+fn sweep_shards_concatenate_to_the_whole() {
+    let tmp = TempDir::new().unwrap();
+    let args = [
+        "sweep",
+        "--vary",
+        "eta=0:1:0.5",
+        "--quiet",
+        "--curves",
+        "never",
+        "--dt",
+        "0.01",
+    ];
+    let run = |extra: &[&str]| {
+        let o = kneesim(tmp.path(), &[&args[..], extra].concat());
+        assert_success(&o);
+    };
+    run(&["--out-dir", "whole"]);
+    run(&["--out-dir", "shards", "--shard", "1/2"]);
+    run(&["--out-dir", "shards", "--shard", "2/2"]);
+    assert_eq!(
+        file_names(&tmp.path().join("shards")),
+        [
+            "sweep.shard-1-of-2.csv",
+            "sweep.shard-1-of-2.rrd",
+            "sweep.shard-2-of-2.csv",
+            "sweep.shard-2-of-2.rrd"
+        ]
+    );
+    let read = |p: &str| std::fs::read_to_string(tmp.path().join(p)).unwrap();
+    let whole = read("whole/sweep.csv");
+    assert_eq!(csv_rows(&whole).1.len(), 3);
+    let joined = read("shards/sweep.shard-1-of-2.csv") + &read("shards/sweep.shard-2-of-2.csv");
+    assert_eq!(joined, whole);
+
+    let o = kneesim(
+        tmp.path(),
+        &[&args[..], &["--out-dir", "bad", "--shard", "3/2"]].concat(),
+    );
+    assert_invalid_input(&o, &["--shard", "3/2"], &tmp.path().join("bad"));
+    assert!(!tmp.path().join("bad").exists());
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. The size limit (recording::check_size, check_sweep_size)
+// ---------------------------------------------------------------------------------------------
+
+mod size {
+    use super::*;
+
+    /// dt = 0.5 µs over 2 s is 4 000 001 samples: far more than 8192 MiB of recordings.
+    #[test]
+    fn too_many_samples_says_how_much() {
+        let model = Model::new(params(&[("dt", "5e-7")])).expect("valid");
+        let e = check_size(&model, &RecordingKind::ALL).expect_err("too large");
+        let InputError::TooLarge {
+            dt,
+            samples,
+            need_mib,
+            limit_mib,
+            min_dt,
+            ..
+        } = e
+        else {
+            panic!("expected TooLarge, got {e:?}");
+        };
+        assert_eq!((dt, samples, limit_mib), (5e-7, 4_000_001, 8192.0));
+        assert!(need_mib > limit_mib && min_dt.is_some_and(|m| m > dt));
+        let msg = e.to_string();
+        for part in [
+            "trajectory.dt_s",
+            "4000001 samples",
+            "MiB",
+            "recording.max_output_mib = 8192 MiB",
+        ] {
+            assert!(msg.contains(part), "`{msg}` lacks `{part}`");
+        }
+        assert_eq!(e.keys(), ["trajectory.dt_s", "recording.max_output_mib"]);
+        assert_eq!(kneesim::error::exit_code(&anyhow::Error::from(e)), 2);
+        // The same model with only the small contact recording fits.
+        check_size(&model, &[RecordingKind::Contact]).expect("contact.rrd does not depend on dt");
+    }
+
+    /// The defaults fit the default limit; a 1 MiB limit does not fit 2001 samples of flexion.
+    #[test]
+    fn size_limit_is_the_configured_one() {
+        let model = Model::new(Params::default()).unwrap();
+        check_size(&model, &RecordingKind::ALL).expect("defaults fit");
+        let model = Model::new(params(&[("recording.max_output_mib", "1")])).unwrap();
+        let e = check_size(&model, &[RecordingKind::Flexion]).expect_err("1 MiB is too little");
+        assert!(
+            matches!(e, InputError::TooLarge { samples: 2001, .. }),
+            "{e:?}"
+        );
+        assert!(
+            e.to_string().contains("recording.max_output_mib = 1 MiB"),
+            "{e}"
+        );
+    }
+
+    /// When what does not depend on dt is already too large, no dt is suggested.
+    #[test]
+    fn no_dt_is_suggested_when_dt_cannot_help() {
+        let model = Model::new(params(&[("recording.max_output_mib", "1")])).unwrap();
+        let e =
+            check_size(&model, &[RecordingKind::Contact]).expect_err("contact.rrd alone is ~3 MiB");
+        assert!(
+            matches!(e, InputError::TooLarge { min_dt: None, .. }),
+            "{e:?}"
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.contains("contact.step_deg") && !msg.contains("dt_s >="),
+            "{msg}"
+        );
+    }
+
+    /// "use dt_s >= X": X, as printed, must actually fit.
+    #[test]
+    fn suggested_dt_fits() {
+        for kinds in [
+            &[RecordingKind::Flexion][..],
+            &[RecordingKind::Flexion, RecordingKind::EtaSweep],
+        ] {
+            let mut p = params(&[("recording.max_output_mib", "1")]);
+            let model = Model::new(p.clone()).unwrap();
+            let e = check_size(&model, kinds).expect_err("too large");
+            let InputError::TooLarge {
+                min_dt: Some(min_dt),
+                ..
+            } = e
+            else {
+                panic!("expected TooLarge with a suggested dt, got {e:?}");
+            };
+            let msg = e.to_string();
+            let printed = msg
+                .split("use dt_s >= ")
+                .nth(1)
+                .and_then(|s| s.split(' ').next())
+                .expect("a suggested dt");
+            let printed: f64 = printed.parse().expect("a number");
+            assert!(printed >= min_dt, "{printed} < {min_dt}");
+            for dt in [min_dt, printed] {
+                p.trajectory.dt_s = dt;
+                let model = Model::new(p.clone()).unwrap();
+                check_size(&model, kinds).unwrap_or_else(|e| panic!("dt = {dt} does not fit: {e}"));
+            }
+        }
+    }
+
+    /// A sweep's size: its per-run summaries always, its load curves only if kept.
+    #[test]
+    fn sweep_size() {
+        let model = Model::new(params(&[("recording.max_output_mib", "1")])).unwrap();
+        check_sweep_size(&model, 1000, false).expect("1000 summaries fit in 1 MiB");
+        let e = check_sweep_size(&model, 1000, true).expect_err("1000 runs of curves do not");
+        assert!(
+            matches!(e, InputError::TooLarge { samples: 2001, .. }),
+            "{e:?}"
+        );
+        assert!(
+            e.to_string().contains("recording.max_output_mib = 1 MiB"),
+            "{e}"
+        );
+        let model = Model::new(Params::default()).unwrap();
+        check_sweep_size(&model, 100, true).expect("the defaults fit");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Atomic writes (recording::write_atomically, Out, app::write_recordings)
+// ---------------------------------------------------------------------------------------------
+
+mod writes {
+    use super::*;
+
+    /// A failing writer leaves neither the target nor a temporary file, and an existing target
+    /// is untouched.
+    #[test]
+    fn failed_write_leaves_nothing_partial() {
+        let tmp = TempDir::new().unwrap();
+        let r = write_atomically(tmp.path(), "x.rrd", 1, |_: &Out| -> anyhow::Result<()> {
+            anyhow::bail!("boom")
+        });
+        let e = r.expect_err("failed");
+        assert!(matches!(e, RunError::Output { .. }), "{e:?}");
+        assert!(
+            e.to_string().contains("boom") && e.to_string().contains("x.rrd"),
+            "{e}"
+        );
+        assert_eq!(kneesim::error::exit_code(&anyhow::Error::from(e)), 1);
+        assert!(
+            file_names(tmp.path()).is_empty(),
+            "{:?}",
+            file_names(tmp.path())
+        );
+
+        std::fs::write(tmp.path().join("x.rrd"), "old").unwrap();
+        let r = write_atomically(tmp.path(), "x.rrd", 1, |_: &Out| -> anyhow::Result<()> {
+            anyhow::bail!("boom")
+        });
+        assert!(r.is_err());
+        assert_eq!(file_names(tmp.path()), ["x.rrd"]);
+        assert_eq!(
+            std::fs::read_to_string(tmp.path().join("x.rrd")).unwrap(),
+            "old"
+        );
+    }
+
+    /// A successful write leaves exactly the target, holding what was logged.
+    #[test]
+    fn successful_write_leaves_only_the_target() {
+        let tmp = TempDir::new().unwrap();
+        let (path, value) = write_atomically(tmp.path(), "x.rrd", 7, |out: &Out| {
+            out.rec
+                .log_static("note", &rerun::TextDocument::new("hello"))?;
+            Ok(42)
+        })
+        .expect("written");
+        assert_eq!((path, value), (tmp.path().join("x.rrd"), 42));
+        assert_eq!(file_names(tmp.path()), ["x.rrd"]);
+        let text = RecordingFile::open(tmp.path().join("x.rrd"))
+            .and_then(|f| f.text("note"))
+            .expect("readable");
+        assert_eq!(text, "hello");
+    }
+
+    /// A recording dropped before `finish` leaves nothing behind.
+    #[test]
+    fn unfinished_recording_leaves_nothing() {
+        let tmp = TempDir::new().unwrap();
+        {
+            let out = Out::create(tmp.path(), "y.rrd", 3, false).expect("created");
+            out.rec
+                .log_static("note", &rerun::TextDocument::new("lost"))
+                .unwrap();
+        }
+        assert!(
+            file_names(tmp.path()).is_empty(),
+            "{:?}",
+            file_names(tmp.path())
+        );
+    }
+
+    /// `write_recordings` writes exactly the recordings asked for, each holding the
+    /// parameters it was made from and (with capture) every scalar it received.
+    #[test]
+    fn write_recordings_writes_what_was_asked() {
+        let tmp = TempDir::new().unwrap();
+        let p = params(&[("dt", "0.01")]);
+        let model = Model::new(p.clone()).unwrap();
+        let written = write_recordings(
+            &model,
+            tmp.path(),
+            &[RecordingKind::Contact, RecordingKind::Flexion],
+            true,
+        )
+        .expect("written");
+        let paths: Vec<&PathBuf> = written.iter().map(|(p, _)| p).collect();
+        assert_eq!(
+            paths,
+            [
+                &tmp.path().join("contact.rrd"),
+                &tmp.path().join("flexion.rrd")
+            ]
+        );
+        assert_eq!(file_names(tmp.path()), ["contact.rrd", "flexion.rrd"]);
+        for (path, captured) in &written {
+            let file = RecordingFile::open(path).expect("readable");
+            assert_eq!(embedded_params(&file), p);
+            assert!(!captured.is_empty());
+        }
+        let (path, captured) = &written[1];
+        let theta: Vec<f64> = captured
+            .iter()
+            .filter(|r| r.entity == "trajectory/theta")
+            .map(|r| r.value)
+            .collect();
+        assert_eq!(theta.len(), 201);
+        let read: Vec<f64> = RecordingFile::open(path)
+            .unwrap()
+            .series("trajectory/theta")
+            .unwrap()
+            .iter()
+            .map(|r| r.value)
+            .collect();
+        assert_eq!(read, theta, "the recording holds what was captured");
+    }
+
+    /// A directory that does not exist is an output failure (exit 1) and leaves nothing.
+    #[test]
+    fn write_recordings_into_a_missing_directory() {
+        let tmp = TempDir::new().unwrap();
+        let model = Model::new(params(&[("dt", "0.01")])).unwrap();
+        let e = write_recordings(
+            &model,
+            &tmp.path().join("missing"),
+            &[RecordingKind::Flexion],
+            false,
+        )
+        .expect_err("no directory");
+        assert!(matches!(e, RunError::Output { .. }), "{e:?}");
+        assert_eq!(kneesim::error::exit_code(&anyhow::Error::from(e)), 1);
+        assert!(file_names(tmp.path()).is_empty());
+    }
+
+    /// The parameters a recording embeds are the field values of the spec, key by key.
+    #[test]
+    fn embedded_parameters_name_every_key() {
+        let tmp = TempDir::new().unwrap();
+        let p = params(&[
+            ("dt", "0.01"),
+            ("exo.theta_align_deg", "10"),
+            ("knee.r_pj_mm", "265"),
+        ]);
+        let model = Model::new(p.clone()).unwrap();
+        let written =
+            write_recordings(&model, tmp.path(), &[RecordingKind::Flexion], false).unwrap();
+        let text = RecordingFile::open(&written[0].0)
+            .unwrap()
+            .text("parameters")
+            .unwrap();
+        for f in SPEC {
+            let (section, leaf) = f.key.rsplit_once('.').unwrap();
+            assert!(
+                text.contains(&format!("{leaf} = ")),
+                "{} missing in\n{text}",
+                f.key
+            );
+            assert!(text.contains(&format!("[{section}]")), "{section}");
+        }
+    }
+}
