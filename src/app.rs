@@ -187,9 +187,15 @@ pub fn write_optimisation(
         result.evaluations.len(),
         req.restarts,
         req.objective.name,
-        result.initial.objective.map_or("infeasible".into(), |v| format!("{v}")),
+        result
+            .initial
+            .objective
+            .map_or("infeasible".into(), |v| format!("{v}")),
         req.objective.name,
-        result.best.objective.map_or("infeasible".into(), |v| format!("{v}")),
+        result
+            .best
+            .objective
+            .map_or("infeasible".into(), |v| format!("{v}")),
     );
     let commented: String = describe.lines().map(|l| format!("# {l}\n")).collect();
     let toml = format!(

@@ -57,7 +57,12 @@ pub struct OptimizeArgs {
     pub params: ParamArgs,
     /// A design variable and its bounds, KEY=LO:HI (e.g. exo.anchor_y_m=-0.08:0.08);
     /// repeatable.
-    #[arg(long, required = true, value_name = "KEY=LO:HI", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        required = true,
+        value_name = "KEY=LO:HI",
+        allow_hyphen_values = true
+    )]
     pub vary: Vec<String>,
     /// What to minimise: a per-run summary quantity (peak_abs_delta_f_r, peak_abs_delta_tau_a,
     /// rms_delta_f, or any column of the sweep CSV).
@@ -385,9 +390,18 @@ fn run_optimize(a: &OptimizeArgs) -> anyhow::Result<()> {
         reason: reason.into(),
     };
     if !(a.min_bend_deg.is_finite() && (0.0..90.0).contains(&a.min_bend_deg)) {
-        return Err(bad("min-bend-deg", a.min_bend_deg.to_string(), "allowed 0 to 90").into());
+        return Err(bad(
+            "min-bend-deg",
+            a.min_bend_deg.to_string(),
+            "allowed 0 to 90",
+        )
+        .into());
     }
-    if !(a.link_min_m.is_finite() && a.link_max_m.is_finite() && 0.0 < a.link_min_m && a.link_min_m < a.link_max_m) {
+    if !(a.link_min_m.is_finite()
+        && a.link_max_m.is_finite()
+        && 0.0 < a.link_min_m
+        && a.link_min_m < a.link_max_m)
+    {
         return Err(bad(
             "link-min-m",
             format!("{} (--link-max-m {})", a.link_min_m, a.link_max_m),
@@ -395,7 +409,10 @@ fn run_optimize(a: &OptimizeArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    if !(1..=1_000_000).contains(&a.evaluations) || !(1..=1000).contains(&a.restarts) || a.restarts > a.evaluations {
+    if !(1..=1_000_000).contains(&a.evaluations)
+        || !(1..=1000).contains(&a.restarts)
+        || a.restarts > a.evaluations
+    {
         return Err(bad(
             "evaluations",
             format!("{} (--restarts {})", a.evaluations, a.restarts),
@@ -446,7 +463,10 @@ fn run_optimize(a: &OptimizeArgs) -> anyhow::Result<()> {
         result.evaluations.iter().filter(|e| e.feasible()).count(),
     );
     for (v, x) in req.variables.iter().zip(&result.best.values) {
-        text.push_str(&format!("  {} = {x}  (bounds {} to {})\n", v.key, v.lo, v.hi));
+        text.push_str(&format!(
+            "  {} = {x}  (bounds {} to {})\n",
+            v.key, v.lo, v.hi
+        ));
     }
     print_out(&text)?;
     for p in paths {

@@ -53,7 +53,7 @@ pub enum InputError {
         "the exoskeleton cannot reach the calf pin B at {posture}: |AB| = {ao_m:.6} m but the links \
          (L1 = {l1_m:.6} m, L2 = {l2_m:.6} m) reach only {min_m:.6} to {max_m:.6} m; change \
          exo.anchor_x_m, exo.anchor_y_m, exo.knee_offset_*, exo.calf_pin_*, exo.theta_align_deg \
-         or the knee's r(θ)"
+         or the knee's r(θ) (knee.eq8_mm, knee.r_source)"
     )]
     Unreachable {
         posture: String,
@@ -68,7 +68,7 @@ pub enum InputError {
         "trajectory.dt_s = {dt:?} s gives {samples} samples; the output would need about \
          {need_mib:.1} MiB, more than recording.max_output_mib = {limit_mib} MiB: {}",
         match min_dt {
-            Some(d) => format!("use dt_s >= {d:.4e} s or raise the limit"),
+            Some(d) => format!("use dt_s >= {} s or raise the limit", fmt_at_least(*d)),
             None => format!(
                 "the parts that do not depend on dt already need {fixed_mib:.1} MiB: raise the \
                  limit or coarsen contact.step_deg"
@@ -109,18 +109,40 @@ impl InputError {
         }
     }
 
-    /// The keys this error names (empty where it names none).
+    /// The keys this error names (empty where it names none); an element of a list
+    /// (`knee.eq8_mm[2]`) counts as its key.
     pub fn keys(&self) -> Vec<&str> {
         match self {
             Self::UnknownKey { key, .. } | Self::Renamed { key, .. } => vec![key],
             Self::BadValue { field, .. }
             | Self::OutOfRange { field, .. }
-            | Self::NotNumeric { field } => vec![field],
+            | Self::NotNumeric { field } => vec![field.split('[').next().unwrap_or(field)],
             Self::Limit { keys, .. } => keys.iter().map(String::as_str).collect(),
             Self::TooLarge { .. } => vec!["trajectory.dt_s", "recording.max_output_mib"],
+            Self::Unreachable { .. } => vec![
+                "exo.anchor_x_m",
+                "exo.anchor_y_m",
+                "exo.knee_offset_x_m",
+                "exo.knee_offset_y_m",
+                "exo.calf_pin_u_m",
+                "exo.calf_pin_w_m",
+                "exo.theta_align_deg",
+                "knee.eq8_mm",
+                "knee.r_source",
+            ],
             _ => Vec::new(),
         }
     }
+}
+
+/// `x` rounded up to 5 significant digits, for advice such as "use dt_s >= X": the printed X
+/// itself must satisfy the limit (rounding to nearest could print a value just below it).
+pub(crate) fn fmt_at_least(x: f64) -> String {
+    if !(x.is_finite() && x > 0.0) {
+        return format!("{x:e}");
+    }
+    let scale = 10f64.powi(4 - x.log10().floor() as i32);
+    format!("{:.4e}", (x * scale).ceil() / scale)
 }
 
 /// What a run (a flexion, a sweep, a recording) can fail with.

@@ -37,7 +37,11 @@ impl Thigh {
             beta_ddot: psi_ddot,
             hip,
             // The seated posture exactly (β = 0), without a call to sin_cos.
-            sin_cos: if beta == 0.0 { (0.0, 1.0) } else { beta.sin_cos() },
+            sin_cos: if beta == 0.0 {
+                (0.0, 1.0)
+            } else {
+                beta.sin_cos()
+            },
         }
     }
 

@@ -99,16 +99,30 @@ impl ContactScenario {
     }
 }
 
+/// Every key of contact model `n` (1 to 3), in SPEC order.
+fn model_keys(n: usize) -> Vec<String> {
+    let prefix = format!("contact.model{n}.");
+    crate::params::SPEC
+        .iter()
+        .filter(|f| f.key.starts_with(&prefix))
+        .map(|f| f.key.to_owned())
+        .collect()
+}
+
 /// A contact-integration failure as an input error naming the model's keys.
 pub fn contact_input_error(model_index: usize, e: ContactError) -> InputError {
-    InputError::Limit {
-        keys: vec![format!("contact.model{}", model_index + 1)],
-        message: format!(
-            "contact.model{}.*: the contact kinematics cannot be integrated over \
-             contact.theta_min_deg..theta_max_deg with this geometry ({e})",
-            model_index + 1
-        ),
-    }
+    let model = model_keys(model_index + 1);
+    let message = format!(
+        "{}: the contact kinematics cannot be integrated over \
+         contact.theta_min_deg..contact.theta_max_deg with this geometry ({e})",
+        model.join(", ")
+    );
+    let mut keys = model;
+    keys.extend([
+        "contact.theta_min_deg".to_owned(),
+        "contact.theta_max_deg".to_owned(),
+    ]);
+    InputError::Limit { keys, message }
 }
 
 /// What the recordings need besides the model's values.
@@ -262,7 +276,8 @@ fn check_condyle(
             value: format!("{:?}", p.contact.model3.eq7_slide),
             allowed: format!(
                 "coefficients whose sliding law λ = 1 + s′_slide/s′_roll lets the contact move at \
-                 θ = 0 (here λ(0) = {lambda:.3} gives κ_A + λκ_B = {k0:.3e} ≤ 0)"
+                 θ = 0 (here λ(0) = {lambda:.3} gives κ_A + λκ_B = {k0:.3e} ≤ 0 with {})",
+                model_keys(3).join(", ")
             ),
         });
     }
@@ -274,8 +289,9 @@ fn check_condyle(
                 field: field.to_owned(),
                 value: what,
                 allowed: format!(
-                    "an angle Model 3's contact kinematics reach from 0° with contact.model3's \
-                     geometry and Eq. 7 sliding law ({e})"
+                    "an angle Model 3's contact kinematics reach from 0° with its geometry and \
+                     Eq. 7 sliding law ({}): {e}",
+                    model_keys(3).join(", ")
                 ),
             })
     };
@@ -381,8 +397,8 @@ impl Model {
     /// points of a sweep or an optimisation).
     pub fn new_like(params: Params, other: &Model) -> Result<Self, InputError> {
         params.validate()?;
-        let same_motion = params.motion == other.params.motion
-            && params.trajectory == other.params.trajectory;
+        let same_motion =
+            params.motion == other.params.motion && params.trajectory == other.params.trajectory;
         let motion = motion_source(&params, same_motion.then_some(&other.motion))?;
         // Model 3 reaches the same angles when neither its geometry nor the motion changed.
         let condyle_checked = same_motion && params.contact == other.params.contact;
@@ -549,12 +565,18 @@ impl Model {
         let lower = self.params.exo.lower_link_length_m;
         for (case, dyad) in self.dyads.iter() {
             if dyad.l2 > lower {
+                let source = match (case, self.params.knee.r_pj_mm, self.params.knee.r_source) {
+                    (KneeCase::Pj, Some(_), _) => "knee.r_pj_mm",
+                    (_, _, RSource::Eq8) => "knee.eq8_mm at exo.theta_align_deg",
+                    (_, _, RSource::Model3) => "knee.r_source = model3 at exo.theta_align_deg",
+                };
                 return Err(InputError::OutOfRange {
                     field: "exo.lower_link_length_m".into(),
                     value: fmt_num(lower),
                     allowed: format!(
-                        ">= |K_fit B_fit| = L2 = {:.6} m (the {} knee at theta_align, with \
-                         exo.knee_offset_* and exo.calf_pin_*): the lower link must reach B",
+                        ">= |K_fit B_fit| = L2 = {:.6} m (the {} knee at theta_align, set by \
+                         {source} with exo.knee_offset_* and exo.calf_pin_*): the lower link must \
+                         reach B",
                         dyad.l2,
                         case.label()
                     ),

@@ -53,7 +53,9 @@ pub fn parse_variable(spec: &str, base: &Params) -> Result<Variable, InputError>
     };
     let (lo, hi) = (num(lo)?, num(hi)?);
     if !(lo < hi) {
-        return Err(bad(format!("the bounds are empty or inverted: {lo} >= {hi}")));
+        return Err(bad(format!(
+            "the bounds are empty or inverted: {lo} >= {hi}"
+        )));
     }
     for v in [lo, hi] {
         let mut p = base.clone();
@@ -226,7 +228,10 @@ pub fn evaluate(
         Some(v) if v.is_finite() => (Some(v), None, v),
         _ => (
             None,
-            Some(format!("{} is undefined for this design", req.objective.name)),
+            Some(format!(
+                "{} is undefined for this design",
+                req.objective.name
+            )),
             PENALTY * 3.0,
         ),
     }
@@ -339,7 +344,8 @@ pub fn optimize(
         };
         // Points of the current generation, evaluated in parallel; the objective records
         // each (point, evaluation) so the log can be written in the sampled order.
-        let log: Mutex<Vec<(Vec<f64>, (Option<f64>, Option<String>, f64))>> = Mutex::new(Vec::new());
+        let log: Mutex<Vec<(Vec<f64>, (Option<f64>, Option<String>, f64))>> =
+            Mutex::new(Vec::new());
         let objective = |y: &DVector<f64>| {
             let x = to_bounds(vars, y);
             let r = evaluate(req, &base, &x);

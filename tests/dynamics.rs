@@ -1046,12 +1046,10 @@ fn the_rotating_frame_with_fictitious_forces_agrees_to_1e_9() {
                 0.0, 0.0, 0.0, -1.0, 0.0, 1.0,
                 0.0, 0.0, -rk2[0], -rk2[1], rb[0], rb[1],
             );
-            let r1 = d.upper.mass * a_c1_rel
-                - g_f(d.upper.mass)
-                - fict(d.upper.mass, mt.c1, v_c1_rel);
-            let r2 = d.lower.mass * a_c2_rel
-                - g_f(d.lower.mass)
-                - fict(d.lower.mass, mt.c2, v_c2_rel);
+            let r1 =
+                d.upper.mass * a_c1_rel - g_f(d.upper.mass) - fict(d.upper.mass, mt.c1, v_c1_rel);
+            let r2 =
+                d.lower.mass * a_c2_rel - g_f(d.lower.mass) - fict(d.lower.mass, mt.c2, v_c2_rel);
             let rhs = Vector6::new(
                 r1.x,
                 r1.y,

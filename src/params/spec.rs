@@ -512,17 +512,20 @@ pub const SPEC: &[Field] = &[
         "contact position at θ = 0, from the IPTC"),
     float!("contact.r0_mm", contact.r0_mm, "mm", Excl(0.0), Incl(1000.0), 245.3,
         "O lies this far below the tibial ellipse's centre on the tibial axis (Table 2)"),
-    float!("contact.model1.extension_radius_mm", contact.model1.extension_radius_mm, "mm", Excl(0.0), Incl(500.0), 32.0,
+    // Radii of at least 1 mm and a ratio of at least 0.1: a micrometre facet next to a large one,
+    // or a ratio below about 0.04 (sliding 25 times the rolling), stalls the contact integration.
+    float!("contact.model1.extension_radius_mm", contact.model1.extension_radius_mm, "mm", Incl(1.0), Incl(500.0), 32.0,
         "Model 1 extension facet radius r₂"),
-    float!("contact.model1.flexion_radius_mm", contact.model1.flexion_radius_mm, "mm", Excl(0.0), Incl(500.0), 21.0,
+    float!("contact.model1.flexion_radius_mm", contact.model1.flexion_radius_mm, "mm", Incl(1.0), Incl(500.0), 21.0,
         "Model 1 flexion facet radius r₁"),
     float!("contact.model1.switch_deg", contact.model1.switch_deg, "deg", KeyIncl("contact.theta_min_deg"), KeyIncl("contact.theta_max_deg"), 20.0,
         "flexion angle where the contact passes from the extension to the flexion facet"),
-    float!("contact.model1.roll_slide_ratio", contact.model1.roll_slide_ratio, "1", Excl(0.0), Incl(1000.0), 1.7,
+    float!("contact.model1.roll_slide_ratio", contact.model1.roll_slide_ratio, "1", Incl(0.1), Incl(1000.0), 1.7,
         "constant s_roll/s_slide (λ = 1 − 1/ratio; below 1 the contact moves forwards on the tibia)"),
-    float!("contact.model2.major_mm", contact.model2.major_mm, "mm", Excl(0.0), Incl(500.0), 25.3,
+    float!("contact.model2.major_mm", contact.model2.major_mm, "mm", Incl(1.0), Incl(500.0), 25.3,
         "Model 2 femoral ellipse semi-axis along the plateau"),
-    float!("contact.model2.minor_mm", contact.model2.minor_mm, "mm", Excl(0.0), KeyIncl("contact.model2.major_mm"), 21.1,
+    // At least 1 mm: a much flatter ellipse (major/minor above ~10⁶) stalls the contact integration.
+    float!("contact.model2.minor_mm", contact.model2.minor_mm, "mm", Incl(1.0), KeyIncl("contact.model2.major_mm"), 21.1,
         "Model 2 femoral ellipse semi-axis across the plateau"),
     float!("contact.model3.femur_major_mm", contact.model3.femur_major_mm, "mm", Excl(0.0), Incl(500.0), 33.6,
         "Model 3 femoral ellipse major semi-axis"),
@@ -570,9 +573,9 @@ pub const LIMITS: &[Limit] = &[
             let samples = TimeGrid::new(duration, t.dt_s).len();
             (samples > MAX_SAMPLES).then(|| format!(
                 "trajectory.dt_s = {} s over {durations} gives {samples} samples, more than the {MAX_SAMPLES} a run may have: \
-                 use dt_s >= {:.4e} s or a shorter motion (about 0.5 µs of work and 600 bytes of recording per sample)",
+                 use dt_s >= {} s or a shorter motion (about 0.5 µs of work and 600 bytes of recording per sample)",
                 fmt_num(t.dt_s),
-                duration / (MAX_SAMPLES - 1) as f64 * (1.0 + 1e-9),
+                crate::error::fmt_at_least(duration / (MAX_SAMPLES - 1) as f64 * (1.0 + 1e-9)),
             ))
         },
     },
@@ -603,7 +606,8 @@ pub const LIMITS: &[Limit] = &[
             let changes = signs.contains(&0.0) || signs.windows(2).any(|w| w[0].signum() != w[1].signum());
             changes.then(|| format!(
                 "contact.model3.eq7_roll = {:?}: its θ-derivative changes sign or vanishes between {:.1}° and {:.1}° \
-                 (the range of trajectory.theta_start_deg..theta_end_deg and contact.theta_min_deg..theta_max_deg), \
+                 (the range of trajectory.theta_start_deg..trajectory.theta_end_deg and \
+                 contact.theta_min_deg..contact.theta_max_deg), \
                  so the sliding law λ = 1 + s′_slide/s′_roll is undefined there",
                 p.contact.model3.eq7_roll, lo.to_degrees(), hi.to_degrees()
             ))

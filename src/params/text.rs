@@ -141,9 +141,12 @@ impl Params {
                         "# {key} = {}\n",
                         format_value(&toml::Value::Float(v))
                     )),
-                    (None, Kind::OptFloat { absent, .. }) => {
-                        out.push_str(&format!("# {key} = (absent: {absent})\n"))
-                    }
+                    (
+                        None,
+                        Kind::OptFloat { absent, .. }
+                        | Kind::OptText { absent }
+                        | Kind::Names { absent },
+                    ) => out.push_str(&format!("# {key} = (absent: {absent})\n")),
                     (None, _) => {}
                 },
             }

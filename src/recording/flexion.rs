@@ -354,7 +354,13 @@ impl<'a> FlexionWriter<'a> {
         }
         if !prefix.is_empty() {
             for c in KneeCase::ALL {
-                log_leg_static(&out.rec, &format!("{prefix}{SCENE}"), model, c, SceneFrame::Femur)?;
+                log_leg_static(
+                    &out.rec,
+                    &format!("{prefix}{SCENE}"),
+                    model,
+                    c,
+                    SceneFrame::Femur,
+                )?;
             }
         }
         Ok(Self {

@@ -68,38 +68,69 @@ pub fn write(
 }
 
 fn histories(out: &Out, req: &OptimizeRequest, result: &OptimizeResult) -> anyhow::Result<()> {
-    let g: Vec<i64> = result.generations.iter().map(|g| g.generation as i64).collect();
+    let g: Vec<i64> = result
+        .generations
+        .iter()
+        .map(|g| g.generation as i64)
+        .collect();
     for (name, get) in [
-        ("best", (|g| g.best) as fn(&crate::optimize::Generation) -> Option<f64>),
+        (
+            "best",
+            (|g| g.best) as fn(&crate::optimize::Generation) -> Option<f64>,
+        ),
         ("best_so_far", |g| g.best_so_far),
     ] {
         let path = format!("{OBJECTIVE}/{name}");
-        let colour = if name == "best" { style::TRAJECTORY } else { style::case_colour(req.knee, true) };
-        style_series(&out.rec, &path, &format!("{} {name}", req.objective.name), colour, 2.0)?;
+        let colour = if name == "best" {
+            style::TRAJECTORY
+        } else {
+            style::case_colour(req.knee, true)
+        };
+        style_series(
+            &out.rec,
+            &path,
+            &format!("{} {name}", req.objective.name),
+            colour,
+            2.0,
+        )?;
         let values: Vec<Option<f64>> = result.generations.iter().map(get).collect();
         out.series_on(&path, timeline::GENERATION, &g, &values)?;
     }
     for (k, v) in req.variables.iter().enumerate() {
         for (root, get) in [
-            (DESIGN, (|g, k| g.best_design[k]) as fn(&crate::optimize::Generation, usize) -> f64),
+            (
+                DESIGN,
+                (|g, k| g.best_design[k]) as fn(&crate::optimize::Generation, usize) -> f64,
+            ),
             (MEAN, |g, k| g.mean[k]),
         ] {
             let path = key_path(root, v.key);
             style_series(&out.rec, &path, v.key, style::variable_colour(k), 2.0)?;
-            let values: Vec<Option<f64>> = result.generations.iter().map(|x| Some(get(x, k))).collect();
+            let values: Vec<Option<f64>> =
+                result.generations.iter().map(|x| Some(get(x, k))).collect();
             out.series_on(&path, timeline::GENERATION, &g, &values)?;
         }
     }
     let idx: Vec<i64> = result.evaluations.iter().map(|e| e.index as i64).collect();
     let values: Vec<Option<f64>> = result.evaluations.iter().map(|e| e.objective).collect();
-    style_series(&out.rec, EVALUATIONS, req.objective.name, style::TRAJECTORY, 1.0)?;
+    style_series(
+        &out.rec,
+        EVALUATIONS,
+        req.objective.name,
+        style::TRAJECTORY,
+        1.0,
+    )?;
     out.series_on(EVALUATIONS, timeline::EVALUATION, &idx, &values)?;
     Ok(())
 }
 
 /// The histories as static charts: objective per generation, each variable per generation
 /// (normalised to its bounds). Returns their visual bounds.
-fn charts(out: &Out, req: &OptimizeRequest, result: &OptimizeResult) -> anyhow::Result<[[f64; 4]; 2]> {
+fn charts(
+    out: &Out,
+    req: &OptimizeRequest,
+    result: &OptimizeResult,
+) -> anyhow::Result<[[f64; 4]; 2]> {
     for chart in ["objective", "design"] {
         bp::flip_y(&out.rec, &format!("{CHART}/{chart}"))?;
     }
@@ -108,17 +139,29 @@ fn charts(out: &Out, req: &OptimizeRequest, result: &OptimizeResult) -> anyhow::
         ChartSeries {
             name: "best of the generation".into(),
             colour: style::TRAJECTORY,
-            points: gens.iter().filter_map(|g| g.best.map(|v| (g.generation as f64, v))).collect(),
+            points: gens
+                .iter()
+                .filter_map(|g| g.best.map(|v| (g.generation as f64, v)))
+                .collect(),
             markers: false,
         },
         ChartSeries {
             name: "best so far".into(),
             colour: style::case_colour(req.knee, true),
-            points: gens.iter().filter_map(|g| g.best_so_far.map(|v| (g.generation as f64, v))).collect(),
+            points: gens
+                .iter()
+                .filter_map(|g| g.best_so_far.map(|v| (g.generation as f64, v)))
+                .collect(),
             markers: false,
         },
     ];
-    let a = log_chart(&out.rec, &format!("{CHART}/objective/chart"), "generation", req.objective.name, &objective)?;
+    let a = log_chart(
+        &out.rec,
+        &format!("{CHART}/objective/chart"),
+        "generation",
+        req.objective.name,
+        &objective,
+    )?;
     let design: Vec<ChartSeries> = req
         .variables
         .iter()
@@ -128,20 +171,34 @@ fn charts(out: &Out, req: &OptimizeRequest, result: &OptimizeResult) -> anyhow::
             colour: style::variable_colour(k),
             points: gens
                 .iter()
-                .map(|g| (g.generation as f64, (g.best_design[k] - v.lo) / (v.hi - v.lo)))
+                .map(|g| {
+                    (
+                        g.generation as f64,
+                        (g.best_design[k] - v.lo) / (v.hi - v.lo),
+                    )
+                })
                 .collect(),
             markers: false,
         })
         .collect();
-    let b = log_chart(&out.rec, &format!("{CHART}/design/chart"), "generation", "best design (0 = lower, 1 = upper bound)", &design)?;
+    let b = log_chart(
+        &out.rec,
+        &format!("{CHART}/design/chart"),
+        "generation",
+        "best design (0 = lower, 1 = upper bound)",
+        &design,
+    )?;
     Ok([a, b])
 }
 
 fn layout(req: &OptimizeRequest, series: &[crate::series::Series], charts: [[f64; 4]; 2]) -> Node {
     let scene = |prefix: &str, label: &str, c: KneeCase| {
-        bp::spatial2d(&format!("{} design, {} knee", label, c.label()), &format!("{prefix}{SCENE}"))
-            .contents(&[&subtree(&leg_root("$origin", c))])
-            .bounds_y_up([-0.45, 0.35, -0.75, 0.25])
+        bp::spatial2d(
+            &format!("{} design, {} knee", label, c.label()),
+            &format!("{prefix}{SCENE}"),
+        )
+        .contents(&[&subtree(&leg_root("$origin", c))])
+        .bounds_y_up([-0.45, 0.35, -0.75, 0.25])
     };
     let loads = |j: usize, c: KneeCase, title: &str| {
         let paths: Vec<String> = DESIGNS
@@ -149,7 +206,9 @@ fn layout(req: &OptimizeRequest, series: &[crate::series::Series], charts: [[f64
             .flat_map(|(prefix, _)| {
                 series
                     .iter()
-                    .filter(move |s| s.plot == Plot::Load(j) && s.path.contains(&format!("/{}/", c.key())))
+                    .filter(move |s| {
+                        s.plot == Plot::Load(j) && s.path.contains(&format!("/{}/", c.key()))
+                    })
                     .map(move |s| format!("{prefix}{}", s.path))
             })
             .collect();
@@ -163,9 +222,16 @@ fn layout(req: &OptimizeRequest, series: &[crate::series::Series], charts: [[f64
     }
     bp::vertical(vec![
         bp::horizontal(vec![
-            bp::spatial2d(&format!("{} per generation ({} knee)", req.objective.name, req.knee.label()), CHART)
-                .contents(&["$origin/objective/**"])
-                .bounds(charts[0]),
+            bp::spatial2d(
+                &format!(
+                    "{} per generation ({} knee)",
+                    req.objective.name,
+                    req.knee.label()
+                ),
+                CHART,
+            )
+            .contents(&["$origin/objective/**"])
+            .bounds(charts[0]),
             bp::spatial2d("design variables per generation", CHART)
                 .contents(&["$origin/design/**"])
                 .bounds(charts[1]),
@@ -177,14 +243,21 @@ fn layout(req: &OptimizeRequest, series: &[crate::series::Series], charts: [[f64
                 .into_iter()
                 .map(|c| {
                     bp::horizontal(vec![
-                        loads(0, c, &format!("{} f_r [N]: initial and best design", c.label())),
+                        loads(
+                            0,
+                            c,
+                            &format!("{} f_r [N]: initial and best design", c.label()),
+                        ),
                         loads(1, c, &format!("{} f_θ [N]", c.label())),
                         loads(2, c, &format!("{} τ_a [N·m]", c.label())),
                     ])
                     .named(&format!("{} loads", c.label()))
                 })
                 .chain([bp::horizontal(vec![
-                    bp::time_series("objective per generation (timeline generation)", &[&subtree(OBJECTIVE)]),
+                    bp::time_series(
+                        "objective per generation (timeline generation)",
+                        &[&subtree(OBJECTIVE)],
+                    ),
                     bp::time_series("best design per generation", &[&subtree(DESIGN)]),
                     bp::time_series("distribution mean per generation", &[&subtree(MEAN)]),
                     bp::time_series("every evaluation (timeline evaluation)", &[EVALUATIONS]),

@@ -322,7 +322,8 @@ pub fn contact_summary(model: &Model) -> Result<ContactSummary, InputError> {
 /// The loads the exoskeleton adds, per knee, in full precision (what `kneesim optimize`
 /// minimises; `kneesim summary --params BEST.toml` reproduces its objective exactly).
 pub fn objectives(fs: &FlexionSummary) -> String {
-    let mut s = String::from("the exoskeleton's added loads (Δ = with − without), full precision:\n");
+    let mut s =
+        String::from("the exoskeleton's added loads (Δ = with − without), full precision:\n");
     for c in KneeCase::ALL {
         let cs = fs.case(c);
         let v = |q: &str| {
