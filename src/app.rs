@@ -133,7 +133,8 @@ pub fn run_sweep(
     };
     let keys: Vec<&'static str> = req.axes.iter().map(|x| x.key).collect();
     let header = format!(
-        "# kneesim {} sweep over {} ({total} runs in all; this file: shard {i} of {n})\n{}",
+        // The same in every shard, so that merged shards equal the unsharded recording.
+        "# kneesim {} sweep over {} ({total} runs in all)\n{}",
         recording::VERSION,
         req.vary.join(" "),
         req.base.to_toml_string()

@@ -63,7 +63,7 @@ impl CondyleTrack {
         let theta = |i: usize| m.motion_at(i).theta;
         let start = advance(m, &m.condyle.initial_state(), theta(0))?;
         let j = stride.min(m.grid.len() - 1);
-        let next = advance(m, &start, theta(j))?;
+        let next = node(m, &start, theta(j))?;
         Ok(Self {
             stride,
             a: (0, start),
@@ -78,7 +78,7 @@ impl CondyleTrack {
             let next = if j == self.b.0 {
                 self.b.1
             } else {
-                advance(m, &self.b.1, m.motion_at(j).theta)?
+                node(m, &self.b.1, m.motion_at(j).theta)?
             };
             self.a = self.b;
             self.b = (j, next);
@@ -88,6 +88,18 @@ impl CondyleTrack {
         } else {
             m.condyle.interpolate(&self.a.1, &self.b.1, theta)
         })
+    }
+}
+
+/// The condyle's next node at θ, integrated outwards from θ = 0 as the validation does: on
+/// from the previous node when θ moves away from 0 on its side, afresh from θ = 0 when it moves
+/// towards 0 or crosses it (integrating towards θ = 0 can stall where outwards does not).
+fn node(m: &Model, prev: &ContactState, theta: f64) -> Result<ContactState, InputError> {
+    let outwards = prev.theta * theta > 0.0 && theta.abs() >= prev.theta.abs();
+    if outwards || prev.theta == 0.0 {
+        advance(m, prev, theta)
+    } else {
+        advance(m, &m.condyle.initial_state(), theta)
     }
 }
 
