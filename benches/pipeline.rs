@@ -96,10 +96,64 @@ fn record_1us(c: &mut Criterion) {
     g.finish();
 }
 
+/// `kneesim optimize` with 4 variables and 2000 evaluations of the trapezoid on BJK (2001
+/// samples each), the target: at most 2 s wall on 2 cores.
+fn optimize_4_vars(c: &mut Criterion) {
+    use kneesim::optimize::{Constraints, OptimizeRequest, Variable, optimize};
+    let var = |key, lo, hi| Variable { key, lo, hi };
+    let req = OptimizeRequest {
+        base: Params::default(),
+        variables: vec![
+            var("exo.anchor_y_m", -0.08, 0.08),
+            var("exo.knee_offset_x_m", -0.02, 0.02),
+            var("exo.knee_offset_y_m", -0.02, 0.02),
+            var("exo.calf_pin_u_m", -0.1, 0.1),
+        ],
+        objective: kneesim::run::quantity("peak_abs_delta_f_r").expect("objective"),
+        knee: kneesim::KneeCase::Bjk,
+        constraints: Constraints {
+            min_bend: 5f64.to_radians(),
+            link_min: 0.05,
+            link_max: 1.0,
+        },
+        seed: 1,
+        evaluations: 2000,
+        restarts: 1,
+    };
+    let mut g = c.benchmark_group("optimize");
+    g.sample_size(10);
+    g.bench_function("4_vars_2000_evaluations", |b| {
+        b.iter(|| black_box(optimize(&req, &|| {}).expect("optimisation")))
+    });
+    g.finish();
+}
+
+/// The sweep of `kneesim sweep --vary eta=0:2:0.001 --curves never` (2001 runs, both knees),
+/// without writing files: models built and validated, run on all cores.
+fn sweep_eta_2001(c: &mut Criterion) {
+    use kneesim::sweep::{SweepAxis, grid, models, run_all};
+    let axis = SweepAxis {
+        key: "exo.eta_kg_per_m",
+        values: (0..=2000).map(|i| i as f64 * 0.001).collect(),
+    };
+    let points = grid(&[axis]).expect("grid");
+    let mut g = c.benchmark_group("sweep");
+    g.sample_size(10);
+    g.bench_function("eta_2001_runs", |b| {
+        b.iter(|| {
+            let ms = models(&Params::default(), &points).expect("models");
+            black_box(run_all(&ms, &points, false).expect("runs"))
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     core,
     contact_integration,
+    optimize_4_vars,
+    sweep_eta_2001,
     record_default,
     record_1us
 );

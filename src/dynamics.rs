@@ -65,6 +65,7 @@ pub struct CalfMotion {
 
 impl Calf {
     /// The calf's inertial motion from the knee state and the thigh.
+    #[inline]
     pub fn motion(&self, m: &Motion, k: &KneeState, thigh: &Thigh) -> CalfMotion {
         let frame_a = thigh.frame_acceleration(k.o, k.v);
         CalfMotion {
@@ -82,6 +83,7 @@ impl Calf {
     /// f_θ = m(2ṙθ̇ + rθ̈ + a_frame·e_θ) − m g·e_θ − f_e·e_θ (Eq. 6a–b with the thigh's share),
     /// τ_a = J_O(θ̈ − ψ̈) + r f_θ − ((B − O) × f_e)·k (Eq. 6c; the paper prints 2mrθ̇ where
     /// d(Jθ̇)/dt gives 2mrṙθ̇).
+    #[inline]
     pub fn loads(
         &self,
         m: &Motion,
@@ -113,11 +115,13 @@ impl Calf {
     }
 
     /// d/dt of the kinetic energy from the accelerations [W].
+    #[inline]
     pub fn kinetic_power(&self, cm: &CalfMotion) -> f64 {
         self.mass * cm.v.dot(&cm.a) + self.j_o * cm.omega * cm.alpha
     }
 
     /// Power of gravity on the calf [W].
+    #[inline]
     pub fn gravity_power(&self, cm: &CalfMotion) -> f64 {
         cm.weight.dot(&cm.v)
     }
@@ -126,6 +130,7 @@ impl Calf {
 /// Power of the knee loads on the calf: the force at O and the couple about O,
 /// τ_a − r f_θ, on the calf's rotation: f_knee·v_O + (τ_a − r f_θ)(θ̇ − ψ̇) [W]
 /// (= f_r ṙ + τ_a θ̇ with the thigh at rest).
+#[inline]
 pub fn knee_power(l: &CalfLoads, k: &KneeState, cm: &CalfMotion) -> f64 {
     let f = l.f_r * k.e_r + l.f_theta * k.e_theta;
     f.dot(&cm.v) + (l.tau_a - k.r * l.f_theta) * cm.omega
@@ -171,6 +176,7 @@ pub struct CaseSample {
 
 /// Runs the stages for one knee at one instant; `k_near` picks the assembly branch, `checks`
 /// adds the self-checks.
+#[inline]
 pub fn inverse_dynamics(
     calf: &Calf,
     knee: &impl KneeModel,
@@ -203,6 +209,7 @@ pub fn inverse_dynamics(
 
 /// Force stage and self-checks for the exoskeleton case.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 fn exo_loads(
     calf: &Calf,
     dyad: &Dyad,

@@ -83,6 +83,7 @@ pub struct DyadPosition {
 
 impl DyadPosition {
     /// Signed angle from u₁ to u₂ (counter-clockwise) [rad]; 0 when the dyad is straight.
+    #[inline]
     pub fn bend(&self) -> f64 {
         cross(self.u1, self.u2).atan2(self.u1.dot(&self.u2))
     }
@@ -146,6 +147,7 @@ pub enum Singular {
 impl Dyad {
     /// The calf pin B = O + u e_r + w e_θ, with its velocity and acceleration relative to F
     /// (the calf turns by −θ̇: d(u e_r + w e_θ)/dt = θ̇(u e_θ − w e_r)).
+    #[inline]
     pub fn calf_pin(
         &self,
         o: Vector2<f64>,
@@ -166,6 +168,7 @@ impl Dyad {
     }
 
     /// Position stage: K from |AK| = L₁, |KB| = L₂, the intersection nearest `near`.
+    #[inline]
     pub fn assemble(
         &self,
         b: Vector2<f64>,
@@ -201,6 +204,7 @@ impl Dyad {
 
     /// |AB| and the reachable range [|L₁ − L₂|, L₁ + L₂] (with a 10⁻¹² relative tolerance for
     /// the straight posture), or why B cannot be reached.
+    #[inline]
     pub fn reach(&self, b: Vector2<f64>) -> Result<(f64, f64, f64), Unreachable> {
         let dist = (b - self.a).norm();
         let (min, max) = ((self.l1 - self.l2).abs(), self.l1 + self.l2);
@@ -214,6 +218,7 @@ impl Dyad {
     /// Velocity and acceleration stages: solve J [ω₁ ω₂]ᵀ = v_B and
     /// J [ω̇₁ ω̇₂]ᵀ = a_B + L₁ω₁²u₁ + L₂ω₂²u₂ (relative to F), then the centroids' motion, and
     /// the inertial quantities with the thigh's motion.
+    #[inline]
     pub fn motion(
         &self,
         p: &DyadPosition,
@@ -266,6 +271,7 @@ impl Dyad {
     /// link's about B give (B − K) × F_K = I₂Ω̇₂ + (c₂ − B) × R₂ (a 2×2 system in F_K), then
     /// F_A = R₁ − F_K and F_B = R₂ + F_K. Also returns the 1-norm condition number of the
     /// equivalent 6×6 system ([`Dyad::condition`]).
+    #[inline]
     pub fn pin_forces(
         &self,
         p: &DyadPosition,
@@ -298,6 +304,7 @@ impl Dyad {
     /// so that M is dimensionless. M⁻¹ has a closed form from the reduction in
     /// [`Dyad::pin_forces`]: its columns are the forces for unit right-hand sides. Infinite
     /// where the dyad is straight; blows up like 1/|sin bend|.
+    #[inline]
     pub fn condition(&self, p: &DyadPosition, m: &DyadMotion) -> f64 {
         let s = 1.0 / self.l1;
         let (ra, rk1) = (self.a - m.c1, p.k - m.c1);
@@ -345,6 +352,7 @@ impl Dyad {
     /// Self-check: each link's Newton–Euler residual with the solved forces, evaluated from the
     /// physical equations in inertial terms: |m a − ΣF − m g| + |I Ω̇ − ΣM|/L₁ per link [N]
     /// (moments about the centroids).
+    #[inline]
     pub fn residuals(
         &self,
         p: &DyadPosition,
@@ -375,6 +383,7 @@ impl Dyad {
     }
 
     /// d/dt of the links' kinetic energy from the accelerations [W].
+    #[inline]
     pub fn kinetic_power(&self, m: &DyadMotion) -> f64 {
         self.upper.mass * m.v_c1.dot(&m.a_c1)
             + self.upper.inertia * m.omega1 * m.domega1
@@ -383,6 +392,7 @@ impl Dyad {
     }
 
     /// Power of gravity on both links [W].
+    #[inline]
     pub fn gravity_power(&self, m: &DyadMotion, thigh: &Thigh) -> f64 {
         thigh.weight(self.upper.mass * self.gravity).dot(&m.v_c1)
             + thigh.weight(self.lower.mass * self.gravity).dot(&m.v_c2)

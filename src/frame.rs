@@ -29,6 +29,7 @@ pub struct Thigh {
 
 impl Thigh {
     /// The thigh at angle ψ with rate ψ̇ and acceleration ψ̈, hip at H_F.
+    #[inline]
     pub fn new(psi: f64, psi_dot: f64, psi_ddot: f64, hip: Vector2<f64>) -> Self {
         let beta = psi - std::f64::consts::FRAC_PI_2;
         Self {
@@ -47,29 +48,48 @@ impl Thigh {
 
     /// Inertial velocity of a point at p moving with ṗ relative to F, in F's axes:
     /// ṗ + β̇ J (p − H_F).
+    #[inline]
     pub fn velocity(&self, p: Vector2<f64>, v_rel: Vector2<f64>) -> Vector2<f64> {
+        if self.beta_dot == 0.0 {
+            return v_rel;
+        }
         v_rel + self.beta_dot * perp(p - self.hip)
+    }
+
+    /// Whether the thigh is at rest (ψ̇ = ψ̈ = 0): F is then an inertial frame.
+    #[inline]
+    pub fn at_rest(&self) -> bool {
+        self.beta_dot == 0.0 && self.beta_ddot == 0.0
     }
 
     /// The frame's share of a point's inertial acceleration, in F's axes:
     /// 2β̇ J ṗ + β̈ J (p − H_F) − β̇² (p − H_F) (zero for a thigh at rest).
+    #[inline]
     pub fn frame_acceleration(&self, p: Vector2<f64>, v_rel: Vector2<f64>) -> Vector2<f64> {
+        if self.at_rest() {
+            return Vector2::zeros();
+        }
         let d = p - self.hip;
         2.0 * self.beta_dot * perp(v_rel) + self.beta_ddot * perp(d)
             - self.beta_dot * self.beta_dot * d
     }
 
     /// Inertial acceleration of a point, in F's axes: p̈ + [`Thigh::frame_acceleration`].
+    #[inline]
     pub fn acceleration(
         &self,
         p: Vector2<f64>,
         v_rel: Vector2<f64>,
         a_rel: Vector2<f64>,
     ) -> Vector2<f64> {
+        if self.at_rest() {
+            return a_rel;
+        }
         a_rel + self.frame_acceleration(p, v_rel)
     }
 
     /// The weight m·g of a mass m in F's axes: R(−β)(0, −m g) = −m g (sin β, cos β).
+    #[inline]
     pub fn weight(&self, mass_times_g: f64) -> Vector2<f64> {
         let (s, c) = self.sin_cos;
         Vector2::new(-mass_times_g * s, -mass_times_g * c)

@@ -132,6 +132,7 @@ pub trait KneeModel {
     fn radial(&self, theta: f64) -> RadialProfile;
 
     /// Eq. 3–4: ṙ = θ̇ r′, r̈ = θ̈ r′ + θ̇² r″, and O's position, velocity and acceleration.
+    #[inline]
     fn state(&self, m: &Motion) -> KneeState {
         let RadialProfile { r, dr, ddr } = self.radial(m.theta);
         let r_dot = m.omega * dr;
@@ -168,6 +169,7 @@ impl Polynomial {
     }
 
     /// (p, p′, p″) at x in one Horner pass.
+    #[inline]
     pub fn eval2(&self, x: f64) -> (f64, f64, f64) {
         let (mut p, mut d1, mut d2) = (0.0, 0.0, 0.0);
         for &c in self.coeffs.iter().rev() {
@@ -319,6 +321,7 @@ impl BioJointKnee {
 }
 
 impl KneeModel for BioJointKnee {
+    #[inline]
     fn radial(&self, theta: f64) -> RadialProfile {
         let (r, dr, ddr) = match &self.r {
             RFunction::Polynomial(p) => p.eval2(theta),
@@ -352,6 +355,7 @@ pub enum Knee {
 }
 
 impl KneeModel for Knee {
+    #[inline]
     fn radial(&self, theta: f64) -> RadialProfile {
         match self {
             Self::Bjk(k) => k.radial(theta),

@@ -531,6 +531,7 @@ impl Model {
     }
 
     /// The motion at sample i.
+    #[inline]
     pub fn motion_at(&self, i: usize) -> Motion {
         self.motion.at(self.grid.time(i))
     }

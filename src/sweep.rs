@@ -179,7 +179,7 @@ pub fn point_params(base: &Params, p: &SweepPoint) -> Result<Params, InputError>
 pub fn models(base: &Params, points: &[SweepPoint]) -> Result<Vec<Model>, InputError> {
     let first = Model::new(base.clone())?;
     points
-        .iter()
+        .par_iter()
         .map(|p| {
             Model::new_like(point_params(base, p)?, &first).map_err(|e| InputError::BadFlag {
                 flag: "vary".into(),
@@ -205,7 +205,8 @@ pub fn run_one(
     point: SweepPoint,
     keep_curves: bool,
 ) -> Result<PointResult, RunError> {
-    let run = FlexionRun::new(model, false)?;
+    // The loads and the condition number; the per-sample self-checks are the recordings'.
+    let run = FlexionRun::with_options(model, crate::run::RunOptions::FAST)?;
     let (summary, curves) = if keep_curves {
         let mut curves = Curves::default();
         (drive(run, &mut [&mut curves])?, Some(curves))

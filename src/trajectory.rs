@@ -58,11 +58,13 @@ impl TrapezoidalProfile {
     }
 
     /// The motion at time t (clamped to [0, T]); at a switch, the phase that starts there.
+    #[inline]
     pub fn at(&self, t: f64) -> Motion {
         self.at_side(t, Side::After)
     }
 
     /// The motion at time t with the chosen one-sided θ̈ at a switch.
+    #[inline]
     pub fn at_side(&self, t: f64, side: Side) -> Motion {
         let t = t.clamp(0.0, self.duration());
         let wp = self.omega_peak();
@@ -164,6 +166,7 @@ impl TimeGrid {
     }
 
     /// Time of sample i: start + i·T/N (the last one exactly start + T).
+    #[inline]
     pub fn time(&self, i: usize) -> f64 {
         if i as u64 == self.intervals {
             self.start + self.duration

@@ -218,6 +218,7 @@ impl MeasuredMotion {
     }
 
     /// θ, θ̇, θ̈ and ψ, ψ̇, ψ̈ at time t (the splines' analytic derivatives).
+    #[inline]
     pub fn at(&self, t: f64) -> Motion {
         let (theta, omega, alpha) = self.theta.eval(t);
         let (psi, psi_dot, psi_ddot) = match &self.psi {
@@ -302,6 +303,7 @@ pub enum MotionSource {
 
 impl MotionSource {
     /// The motion at time t.
+    #[inline]
     pub fn at(&self, t: f64) -> Motion {
         match self {
             Self::Trapezoid(p) => p.at(t),

@@ -280,16 +280,28 @@ impl<'m> FlexionRun<'m> {
         Ok(all)
     }
 
-    /// The summary of the whole run, without keeping the samples.
+    /// The summary of the whole run, without keeping the samples (the knees' results folded
+    /// as they come, no per-sample record built: what sweeps run).
     pub fn summarise(mut self) -> Result<FlexionSummary, RunError> {
+        if self.condyle.is_some() {
+            let mut summary = FlexionSummary::default();
+            for chunk in self {
+                summary.update(&chunk?);
+            }
+            return Ok(summary);
+        }
+        let m = self.model;
         let mut summary = FlexionSummary::default();
-        while self.remaining() > 0 {
-            if crate::interrupt::requested() {
+        while self.next < m.grid.len() {
+            if self.next % CHUNK == 0 && crate::interrupt::requested() {
                 return Err(RunError::Interrupted);
             }
-            for _ in 0..CHUNK.min(self.remaining()) {
-                summary.add(&self.step()?);
-            }
+            let motion = m.motion_at(self.next);
+            self.next += 1;
+            let stance = m.motion.stance_at(motion.t);
+            let bjk = self.knee_step(KneeCase::Bjk, &motion)?;
+            let pj = self.knee_step(KneeCase::Pj, &motion)?;
+            summary.add_cases(&motion, stance, [&bjk, &pj]);
         }
         Ok(summary)
     }

@@ -246,17 +246,27 @@ impl FlexionSummary {
     /// Folds one sample (the next in order) into the summary; stance samples are counted and
     /// left out.
     pub fn add(&mut self, s: &FlexionSample) {
-        if s.stance == Some(true) {
+        self.add_cases(&s.motion, s.stance, [&s.cases.bjk, &s.cases.pj]);
+    }
+
+    /// The same from the motion, the stance and both knees' results ([BJK, PJ]).
+    pub fn add_cases(
+        &mut self,
+        motion: &crate::trajectory::Motion,
+        stance: Option<bool>,
+        cases: [&crate::dynamics::CaseSample; 2],
+    ) {
+        if stance == Some(true) {
             self.stance_samples += 1;
             return;
         }
         self.samples += 1;
         let after_done = self.after_done;
-        for (case, c) in s.cases.iter() {
+        for (case, c) in KneeCase::ALL.into_iter().zip(cases) {
             let r0 = *self.r_start[case].get_or_insert(c.knee.r);
-            self.cases[case].add(c, s.motion.theta, r0, after_done);
+            self.cases[case].add(c, motion.theta, r0, after_done);
         }
-        if s.motion.theta > ZERO_TOL {
+        if motion.theta > ZERO_TOL {
             self.after_done = true;
         }
     }
