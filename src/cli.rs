@@ -32,8 +32,8 @@ pub struct Cli {
 pub enum Command {
     /// Write the recordings (contact.rrd, flexion.rrd, eta_sweep.rrd).
     Record(RecordArgs),
-    /// Print the paper's numbers as computed by this model.
-    Summary(ParamArgs),
+    /// Print the paper's numbers as computed by this model (a measured motion: its loads).
+    Summary(SummaryArgs),
     /// Print the parameters (the defaults, or a file with overrides) as commented TOML.
     Params(ParamArgs),
     /// Print the entity paths, archetypes and units each recording contains.
@@ -239,6 +239,15 @@ pub struct RecordArgs {
 }
 
 #[derive(Debug, Args)]
+pub struct SummaryArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// The README's table of the paper's statements next to this model's numbers, as Markdown.
+    #[arg(long)]
+    pub markdown: bool,
+}
+
+#[derive(Debug, Args)]
 pub struct SchemaArgs {
     #[command(flatten)]
     pub params: ParamArgs,
@@ -336,9 +345,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Record(a) => record(&a),
         Command::Summary(a) => {
-            let model = a.model()?;
+            let model = a.params.model()?;
             if model.motion.measured().is_some() {
                 print_out(&crate::summary::motion::compute(&model)?.to_string())
+            } else if a.markdown {
+                print_out(&crate::summary::compute(&model)?.markdown())
             } else {
                 print_out(&crate::summary::compute(&model)?.to_string())
             }

@@ -44,4 +44,6 @@ pub use knee::{KneeCase, PerKnee};
 pub use model::Model;
 pub use params::Params;
 #[cfg(feature = "recording")]
-pub use readback::{RecordingFile, SeriesRow, nearest_theta, nearest_time, read_series, round_sig};
+pub use readback::{
+    RecordingFile, SeriesRow, nearest_theta, nearest_time, query_matches, read_series, round_sig,
+};

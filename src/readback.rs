@@ -87,6 +87,78 @@ impl RecordingFile {
         Ok(Self { engine })
     }
 
+    /// The views of the file's blueprint: (space origin, entity queries) of each, with `$origin`
+    /// substituted, read back from the file.
+    pub fn blueprint_views(path: impl AsRef<Path>) -> anyhow::Result<Vec<(String, Vec<String>)>> {
+        let path = path.as_ref();
+        let engines = QueryEngine::from_rrd_filepath(&ChunkStoreConfig::DEFAULT, path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        let engine = engines
+            .into_iter()
+            .find(|(id, _)| !id.is_recording())
+            .map(|(_, e)| e)
+            .ok_or_else(|| anyhow!("{} holds no blueprint", path.display()))?;
+        let bp = Self { engine };
+        let mut views = Vec::new();
+        for entity in bp.entities() {
+            let Some(view) = entity.strip_suffix("/ViewContents") else {
+                continue;
+            };
+            let origin = bp
+                .strings(view, "ViewBlueprint:space_origin")?
+                .into_iter()
+                .next()
+                .unwrap_or_default();
+            let origin = origin.trim_start_matches('/').to_owned();
+            let queries = bp
+                .strings(&entity, "ViewContents:query")?
+                .into_iter()
+                .map(|q| q.replace("$origin", &origin))
+                .collect();
+            views.push((origin, queries));
+        }
+        Ok(views)
+    }
+
+    /// Every string of one component of one entity (any timeline).
+    fn strings(&self, entity: &str, component: &str) -> anyhow::Result<Vec<String>> {
+        use rerun::dataframe::external::re_chunk_store::ColumnDescriptor as C;
+        let query = QueryExpression {
+            view_contents: Some(ViewContentsSelector(
+                std::iter::once((rerun::EntityPath::from(entity), None)).collect(),
+            )),
+            filtered_index: self
+                .timelines()
+                .first()
+                .map(|t| TimelineName::try_new(t).expect("timeline")),
+            ..Default::default()
+        };
+        let columns = self.engine.selected_schema_for_query(&query);
+        let Some(i) = columns
+            .iter()
+            .position(|c| matches!(c, C::Component(d) if d.component.as_str() == component))
+        else {
+            return Ok(Vec::new());
+        };
+        let mut out = Vec::new();
+        for batch in self.engine.query(query).into_batch_iter() {
+            let col = batch.column(i);
+            let Some(list) = col.as_list_opt::<i32>() else {
+                continue;
+            };
+            for r in 0..list.len() {
+                if list.is_null(r) {
+                    continue;
+                }
+                let inner = list.value(r);
+                if let Some(s) = inner.as_string_opt::<i32>() {
+                    out.extend((0..s.len()).map(|k| s.value(k).to_owned()));
+                }
+            }
+        }
+        Ok(out)
+    }
+
     /// Every entity path of the recording.
     pub fn entities(&self) -> Vec<String> {
         self.engine
@@ -226,6 +298,19 @@ impl RecordingFile {
             }
         }
         Err(anyhow!("{entity}: empty"))
+    }
+}
+
+/// How many of `entities` a blueprint query matches: `path/**` the path and everything below
+/// it, `path` itself otherwise (Rerun's entity-path filter rules, without exclusions).
+pub fn query_matches(query: &str, entities: &[String]) -> usize {
+    let q = query.trim().trim_start_matches('+').trim().trim_start_matches('/');
+    match q.strip_suffix("/**") {
+        Some(root) => entities
+            .iter()
+            .filter(|e| *e == root || e.starts_with(&format!("{root}/")) || root.is_empty())
+            .count(),
+        None => entities.iter().filter(|e| *e == q).count(),
     }
 }
 

@@ -55,6 +55,13 @@ fn the_best_design_file_reproduces_the_objective_exactly() {
     let o = kneesim(&args, None);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(files(dir.path()), ["o.csv", "o.rrd", "o.toml"]);
+    let rrd = dir.path().join("o.rrd");
+    let entities = kneesim::RecordingFile::open(&rrd).unwrap().entities();
+    for (origin, queries) in kneesim::RecordingFile::blueprint_views(&rrd).unwrap() {
+        for q in queries {
+            assert!(kneesim::query_matches(&q, &entities) > 0, "`{q}` (origin {origin}) matches nothing");
+        }
+    }
     let out = String::from_utf8_lossy(&o.stdout);
     let best = out
         .split(" -> best ")

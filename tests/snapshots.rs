@@ -235,20 +235,55 @@ fn schema_snapshot() {
 
 #[test]
 fn the_declared_schema_matches_the_files() {
-    // Every entity the recording module declares is in the file it writes.
+    // Every entity the recording module declares is in the file it writes, and every entity
+    // of the file is declared.
     let model = Model::new(Params::default()).expect("valid");
     for kind in RecordingKind::ALL {
         let f = open(default_dir(), kind.file_name());
         let present = f.entities();
-        for e in kneesim::recording::schema(kind, &model) {
-            assert!(
-                present.contains(&e.path),
-                "{} lacks {}",
-                kind.file_name(),
-                e.path
-            );
+        let declared: Vec<String> = kneesim::recording::schema(kind, &model)
+            .into_iter()
+            .map(|e| e.path)
+            .collect();
+        for e in &declared {
+            assert!(present.contains(e), "{} lacks {e}", kind.file_name());
+        }
+        for e in &present {
+            assert!(declared.contains(e), "{}: {e} is not declared", kind.file_name());
         }
     }
+}
+
+#[test]
+fn every_blueprint_query_matches_a_logged_entity() {
+    // A view whose query matches nothing would open as an empty plot, silently.
+    for kind in RecordingKind::ALL {
+        let path = default_dir().join(kind.file_name());
+        let entities = open(default_dir(), kind.file_name()).entities();
+        let views = RecordingFile::blueprint_views(&path).expect("a blueprint");
+        assert!(views.len() > 5, "{}: {} views", kind.file_name(), views.len());
+        for (origin, queries) in views {
+            assert!(!queries.is_empty(), "{}: a view of {origin} without queries", kind.file_name());
+            for q in queries {
+                assert!(
+                    kneesim::query_matches(&q, &entities) > 0,
+                    "{}: the query `{q}` (origin `{origin}`) matches no entity",
+                    kind.file_name()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_query_that_matches_nothing_is_caught() {
+    // The check above can fail: a misspelt series and an empty subtree match nothing.
+    let entities = open(default_dir(), "flexion.rrd").entities();
+    assert_eq!(kneesim::query_matches("forces/f_r/bjk/exoo", &entities), 0);
+    assert_eq!(kneesim::query_matches("scene/bjkk/**", &entities), 0);
+    assert_eq!(kneesim::query_matches("forces/f_r/bjk/exo", &entities), 1);
+    // The root (its y-flip) and the seven parts of LegPart.
+    assert_eq!(kneesim::query_matches("scene/bjk/**", &entities), 8);
 }
 
 #[test]

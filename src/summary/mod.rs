@@ -2,6 +2,7 @@
 //! table ([`Summary`]'s `Display`) and as the README's comparison table
 //! ([`Summary::markdown`]).
 
+mod markdown;
 pub mod motion;
 
 use std::fmt::Write as _;
@@ -66,8 +67,9 @@ pub struct ContactSummary {
     pub model3_forward_sliding_deg: Option<(f64, f64)>,
     /// First θ where Model 2's contact position goes negative [deg].
     pub model2_negative_from_deg: Option<f64>,
-    /// Model 3 contact x stays ≥ 0 over the range.
+    /// Model 3 contact x stays ≥ 0 over the range: its smallest [mm] and where [deg].
     pub model3_min_x: f64,
+    pub model3_min_x_deg: f64,
     /// max |r_derived − r_Eq8| [mm] and where [deg], over the contact scenario's range.
     pub max_r_difference_mm: (f64, f64),
     /// The same over the flexion's range (θ_start to θ_end).
@@ -76,6 +78,59 @@ pub struct ContactSummary {
     pub r_difference_at_zero_mm: f64,
     /// Model 3's s_roll at θ_max from the integration and from Eq. 7a [mm].
     pub model3_s_roll_end: (f64, f64),
+}
+
+/// BJK against PJ over the run, for the paper's Fig. 7a caption and observation 1.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Comparison {
+    /// Samples where PJ's |f_r| with the exoskeleton exceeds BJK's, and where both are defined.
+    pub pj_larger_exo: usize,
+    pub exo_samples: usize,
+    /// Without the exoskeleton beyond 90°: samples where PJ's |f_r| is below BJK's, of how many.
+    pub pj_smaller_beyond_90: usize,
+    pub beyond_90: usize,
+    /// Without the exoskeleton below 90°: the largest | |f_r,PJ| − |f_r,BJK| | [N].
+    pub max_abs_difference_below_90: f64,
+    /// θ where f_r without the exoskeleton first changes sign [deg], per knee.
+    pub f_r_sign_change_deg: PerKnee<Option<f64>>,
+    /// f_r without the exoskeleton at θ = 0 [N] (the sample there, BJK), and r, r′, r″ there
+    /// [mm, mm/rad, mm/rad²].
+    pub f_r_no_exo_at_zero: Option<f64>,
+    pub r_at_zero_mm: [f64; 3],
+}
+
+impl Comparison {
+    fn add(&mut self, s: &crate::run::FlexionSample, prev: Option<&crate::run::FlexionSample>) {
+        let (b, p) = (&s.cases.bjk, &s.cases.pj);
+        if let (Ok(eb), Ok(ep)) = (&b.exo, &p.exo) {
+            self.exo_samples += 1;
+            if ep.loads.f_r.abs() > eb.loads.f_r.abs() {
+                self.pj_larger_exo += 1;
+            }
+        }
+        let (fb, fp) = (b.no_exo.f_r.abs(), p.no_exo.f_r.abs());
+        if s.motion.theta > 90f64.to_radians() {
+            self.beyond_90 += 1;
+            if fp < fb {
+                self.pj_smaller_beyond_90 += 1;
+            }
+        } else {
+            self.max_abs_difference_below_90 = self.max_abs_difference_below_90.max((fp - fb).abs());
+        }
+        if s.motion.theta == 0.0 {
+            self.f_r_no_exo_at_zero = Some(b.no_exo.f_r);
+        }
+        if let Some(q) = prev {
+            for (case, c) in s.cases.iter() {
+                let (f0, f1) = (q.cases[case].no_exo.f_r, c.no_exo.f_r);
+                if self.f_r_sign_change_deg[case].is_none() && f0.signum() != f1.signum() {
+                    // Linear interpolation between the two samples.
+                    let (t0, t1) = (q.motion.theta, s.motion.theta);
+                    self.f_r_sign_change_deg[case] = Some((t0 + (t1 - t0) * f0 / (f0 - f1)).to_degrees());
+                }
+            }
+        }
+    }
 }
 
 /// Everything `kneesim summary` prints.
@@ -87,6 +142,9 @@ pub struct Summary {
     pub zero_crossings: Vec<ZeroCrossing>,
     pub contact: ContactSummary,
     pub switch_angles_deg: [f64; 2],
+    pub comparison: Comparison,
+    /// The calf's mass [kg].
+    pub mass: f64,
 }
 
 /// Runs everything the summary needs, streaming the run (memory does not grow with dt).
@@ -117,10 +175,14 @@ pub fn compute(model: &Model) -> Result<Summary, RunError> {
     }
     let mut hints = vec![PerKnee::<Vector2<f64>>::default(); wanted.len()];
     let mut flexion = FlexionSummary::default();
+    let mut comparison = Comparison::default();
+    let mut prev: Option<crate::run::FlexionSample> = None;
     for chunk in FlexionRun::new(model, false)? {
         let chunk = chunk?;
         flexion.update(&chunk);
         for s in &chunk {
+            comparison.add(s, prev.as_ref());
+            prev = Some(*s);
             for (w, h) in wanted.iter().zip(hints.iter_mut()) {
                 if w.4 == s.index {
                     *h = s.cases.map(|_, c| c.dyad.k);
@@ -141,6 +203,8 @@ pub fn compute(model: &Model) -> Result<Summary, RunError> {
     for &(eta, before, after) in &PAPER_ZERO_CROSSING {
         zero_crossings.push(zero_crossing(model.params(), eta, (before, after))?);
     }
+    let rz = crate::knee::KneeModel::radial(&model.knees.bjk, 0.0);
+    comparison.r_at_zero_mm = [rz.r * 1e3, rz.dr * 1e3, rz.ddr * 1e3];
     Ok(Summary {
         eta: model.dyads.bjk.eta,
         rows,
@@ -148,6 +212,8 @@ pub fn compute(model: &Model) -> Result<Summary, RunError> {
         zero_crossings,
         contact: contact_summary(model)?,
         switch_angles_deg: profile.switch_angles().map(f64::to_degrees),
+        comparison,
+        mass: model.calf.mass,
     })
 }
 
@@ -305,6 +371,10 @@ pub fn contact_summary(model: &Model) -> Result<ContactSummary, InputError> {
             .map_err(|e| crate::model::contact_input_error(1, e))?
             .map(f64::to_degrees),
         model3_min_x: m3.iter().map(|s| s.contact.x).fold(f64::INFINITY, f64::min),
+        model3_min_x_deg: m3
+            .iter()
+            .min_by(|a, b| a.contact.x.total_cmp(&b.contact.x))
+            .map_or(f64::NAN, |s| s.state.theta.to_degrees()),
         max_r_difference_mm: max_diff,
         max_r_difference_flexion_mm: max_diff_flexion,
         r_difference_at_zero_mm: model3
