@@ -192,7 +192,7 @@ pub fn inverse_dynamics(
     // Loads without the exoskeleton (f_e = 0).
     let no_exo = calf.loads(m, &ks, &cm, Vector2::zeros(), Vector2::zeros());
     // Position stage of the dyad: the calf pin, then the loop closure.
-    let (b, v_b, a_b) = dyad.calf_pin(ks.o, ks.v, ks.a, ks.e_r, ks.e_theta, m.omega, m.alpha);
+    let (b, v_b, a_b) = dyad.calf_pin(&ks, m.omega, m.alpha);
     let pos = dyad.assemble(b, k_near)?;
     // Velocity and acceleration stages, then pin forces and the knee loads with f_e.
     let exo = dyad

@@ -9,6 +9,7 @@
 use nalgebra::Vector2;
 
 use crate::frame::Thigh;
+use crate::knee::KneeState;
 pub use crate::planar::{cross, perp};
 
 /// A uniform bar: mass ηL, centroidal inertia mL²/12.
@@ -150,21 +151,21 @@ impl Dyad {
     #[inline]
     pub fn calf_pin(
         &self,
-        o: Vector2<f64>,
-        v_o: Vector2<f64>,
-        a_o: Vector2<f64>,
-        e_r: Vector2<f64>,
-        e_theta: Vector2<f64>,
+        k: &KneeState,
         omega: f64,
         alpha: f64,
     ) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
         let (u, w) = (self.pin.x, self.pin.y);
         if u == 0.0 && w == 0.0 {
-            return (o, v_o, a_o);
+            return (k.o, k.v, k.a);
         }
-        let d = u * e_r + w * e_theta;
-        let t = u * e_theta - w * e_r;
-        (o + d, v_o + omega * t, a_o + alpha * t - omega * omega * d)
+        let d = u * k.e_r + w * k.e_theta;
+        let t = u * k.e_theta - w * k.e_r;
+        (
+            k.o + d,
+            k.v + omega * t,
+            k.a + alpha * t - omega * omega * d,
+        )
     }
 
     /// Position stage: K from |AK| = L₁, |KB| = L₂, the intersection nearest `near`.

@@ -52,7 +52,7 @@ pub fn parse_variable(spec: &str, base: &Params) -> Result<Variable, InputError>
         return Err(bad("bounds are LO:HI".into()));
     };
     let (lo, hi) = (num(lo)?, num(hi)?);
-    if !(lo < hi) {
+    if lo >= hi {
         return Err(bad(format!(
             "the bounds are empty or inverted: {lo} >= {hi}"
         )));
@@ -171,12 +171,12 @@ pub fn design_params(base: &Params, vars: &[Variable], x: &[f64]) -> Params {
     p
 }
 
-/// Evaluates one design on the request's knee: (objective, violation, rank value).
-pub fn evaluate(
-    req: &OptimizeRequest,
-    base: &Model,
-    x: &[f64],
-) -> (Option<f64>, Option<String>, f64) {
+/// What one evaluation gives: the objective (None where infeasible), why it is infeasible, and
+/// the value CMA-ES ranks.
+pub type Score = (Option<f64>, Option<String>, f64);
+
+/// Evaluates one design on the request's knee.
+pub fn evaluate(req: &OptimizeRequest, base: &Model, x: &[f64]) -> Score {
     let params = design_params(&req.base, &req.variables, x);
     let model = match Model::new_like(params, base) {
         Ok(m) => m,
@@ -344,8 +344,7 @@ pub fn optimize(
         };
         // Points of the current generation, evaluated in parallel; the objective records
         // each (point, evaluation) so the log can be written in the sampled order.
-        let log: Mutex<Vec<(Vec<f64>, (Option<f64>, Option<String>, f64))>> =
-            Mutex::new(Vec::new());
+        let log: Mutex<Vec<(Vec<f64>, Score)>> = Mutex::new(Vec::new());
         let objective = |y: &DVector<f64>| {
             let x = to_bounds(vars, y);
             let r = evaluate(req, &base, &x);

@@ -304,7 +304,11 @@ impl RecordingFile {
 /// How many of `entities` a blueprint query matches: `path/**` the path and everything below
 /// it, `path` itself otherwise (Rerun's entity-path filter rules, without exclusions).
 pub fn query_matches(query: &str, entities: &[String]) -> usize {
-    let q = query.trim().trim_start_matches('+').trim().trim_start_matches('/');
+    let q = query
+        .trim()
+        .trim_start_matches('+')
+        .trim()
+        .trim_start_matches('/');
     match q.strip_suffix("/**") {
         Some(root) => entities
             .iter()

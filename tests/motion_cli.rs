@@ -64,9 +64,14 @@ fn the_walking_trial_records_every_declared_entity_and_no_nan() {
     for e in &present {
         assert!(declared.contains(e), "{e} is not declared");
     }
-    for (origin, queries) in RecordingFile::blueprint_views(dir.path().join("subject01_walk1_ik.rrd")).unwrap() {
+    for (origin, queries) in
+        RecordingFile::blueprint_views(dir.path().join("subject01_walk1_ik.rrd")).unwrap()
+    {
         for q in queries {
-            assert!(kneesim::query_matches(&q, &present) > 0, "`{q}` (origin {origin}) matches nothing");
+            assert!(
+                kneesim::query_matches(&q, &present) > 0,
+                "`{q}` (origin {origin}) matches nothing"
+            );
         }
     }
     let mut n = 0;

@@ -59,7 +59,10 @@ fn the_best_design_file_reproduces_the_objective_exactly() {
     let entities = kneesim::RecordingFile::open(&rrd).unwrap().entities();
     for (origin, queries) in kneesim::RecordingFile::blueprint_views(&rrd).unwrap() {
         for q in queries {
-            assert!(kneesim::query_matches(&q, &entities) > 0, "`{q}` (origin {origin}) matches nothing");
+            assert!(
+                kneesim::query_matches(&q, &entities) > 0,
+                "`{q}` (origin {origin}) matches nothing"
+            );
         }
     }
     let out = String::from_utf8_lossy(&o.stdout);
@@ -73,7 +76,7 @@ fn the_best_design_file_reproduces_the_objective_exactly() {
     assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
     let summary = String::from_utf8_lossy(&s.stdout);
     assert!(
-        summary.contains(&format!("BJK  peak_abs_delta_f_r = "))
+        summary.contains("BJK  peak_abs_delta_f_r = ")
             && summary.contains(&format!("rms_delta_f = {best} N")),
         "summary of o.toml lacks rms_delta_f = {best}:\n{summary}"
     );

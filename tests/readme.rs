@@ -5,11 +5,22 @@
 #[test]
 fn the_readme_table_is_the_summarys() {
     let readme = include_str!("../README.md");
-    let (begin, end) = ("<!-- summary --markdown: begin -->\n", "<!-- summary --markdown: end -->");
-    let start = readme.find(begin).expect("the README marks the table's start") + begin.len();
-    let stop = readme[start..].find(end).expect("the README marks the table's end") + start;
+    let (begin, end) = (
+        "<!-- summary --markdown: begin -->\n",
+        "<!-- summary --markdown: end -->",
+    );
+    let start = readme
+        .find(begin)
+        .expect("the README marks the table's start")
+        + begin.len();
+    let stop = readme[start..]
+        .find(end)
+        .expect("the README marks the table's end")
+        + start;
     let model = kneesim::Model::new(kneesim::Params::default()).expect("defaults");
-    let table = kneesim::summary::compute(&model).expect("summary").markdown();
+    let table = kneesim::summary::compute(&model)
+        .expect("summary")
+        .markdown();
     assert_eq!(
         readme[start..stop].trim_end(),
         table.trim_end(),

@@ -249,7 +249,11 @@ fn the_declared_schema_matches_the_files() {
             assert!(present.contains(e), "{} lacks {e}", kind.file_name());
         }
         for e in &present {
-            assert!(declared.contains(e), "{}: {e} is not declared", kind.file_name());
+            assert!(
+                declared.contains(e),
+                "{}: {e} is not declared",
+                kind.file_name()
+            );
         }
     }
 }
@@ -261,9 +265,18 @@ fn every_blueprint_query_matches_a_logged_entity() {
         let path = default_dir().join(kind.file_name());
         let entities = open(default_dir(), kind.file_name()).entities();
         let views = RecordingFile::blueprint_views(&path).expect("a blueprint");
-        assert!(views.len() > 5, "{}: {} views", kind.file_name(), views.len());
+        assert!(
+            views.len() > 5,
+            "{}: {} views",
+            kind.file_name(),
+            views.len()
+        );
         for (origin, queries) in views {
-            assert!(!queries.is_empty(), "{}: a view of {origin} without queries", kind.file_name());
+            assert!(
+                !queries.is_empty(),
+                "{}: a view of {origin} without queries",
+                kind.file_name()
+            );
             for q in queries {
                 assert!(
                     kneesim::query_matches(&q, &entities) > 0,

@@ -39,15 +39,21 @@ fn chart_root(c: KneeCase) -> String {
     format!("{CHART}/{}", c.key())
 }
 
+/// Reads one summary value of a knee (None: undefined for the run).
+type SummaryGet = fn(&CaseSummary) -> Option<f64>;
+
+/// A chart's markers: name, colour, (x, y) points.
+type Markers = (&'static str, style::Rgb, Vec<(f64, f64)>);
+
 /// The charts of f_r either side of θ = 0 against η: name, accessor; BJK also shows the
 /// paper's values as markers.
-const ZERO_CROSSING: [(&str, fn(&CaseSummary) -> Option<f64>); 2] = [
+const ZERO_CROSSING: [(&str, SummaryGet); 2] = [
     ("f_r at 0⁻", |s| s.f_r_before_zero),
     ("f_r at 0⁺", |s| s.f_r_after_zero),
 ];
 
 /// The paper's values beside BJK: name, colour, (η, value) pairs.
-fn paper_markers() -> [(&'static str, style::Rgb, Vec<(f64, f64)>); 2] {
+fn paper_markers() -> [Markers; 2] {
     [
         (
             "paper 0⁻",

@@ -256,7 +256,7 @@ impl<'m> FlexionRun<'m> {
         let mut sum = CaseSummary::default();
         let (mut r0, mut after_done) = (None, false);
         while self.next < m.grid.len() {
-            if self.next % CHUNK == 0 && crate::interrupt::requested() {
+            if self.next.is_multiple_of(CHUNK) && crate::interrupt::requested() {
                 return Err(RunError::Interrupted);
             }
             let motion = m.motion_at(self.next);
@@ -293,7 +293,7 @@ impl<'m> FlexionRun<'m> {
         let m = self.model;
         let mut summary = FlexionSummary::default();
         while self.next < m.grid.len() {
-            if self.next % CHUNK == 0 && crate::interrupt::requested() {
+            if self.next.is_multiple_of(CHUNK) && crate::interrupt::requested() {
                 return Err(RunError::Interrupted);
             }
             let motion = m.motion_at(self.next);

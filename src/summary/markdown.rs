@@ -35,13 +35,12 @@ impl Summary {
         let (r1a, r1b) = c.model1_ratio_min_max;
         let _ = writeln!(
             s,
-            "| Model 1: s_roll/s_slide = 1.7 | {} | {} |",
+            "| Model 1: s_roll/s_slide = 1.7 | {} | agrees (it is the model's input) |",
             if (r1a - r1b).abs() < 1e-9 {
                 format!("{r1a:.6} at every angle")
             } else {
                 format!("{r1a:.6} to {r1b:.6}")
             },
-            "agrees (it is the model's input)"
         );
         let _ = writeln!(
             s,
@@ -57,16 +56,24 @@ impl Summary {
             s,
             "| Model 2 gives negative contact positions, Model 3 does not | {}; Model 3's smallest is {:.2} mm (at {:.0}°) | {} |",
             c.model2_negative_from_deg
-                .map_or("Model 2 never goes negative".to_owned(), |a| format!("Model 2 is negative beyond θ = {a:.2}°")),
+                .map_or("Model 2 never goes negative".to_owned(), |a| format!(
+                    "Model 2 is negative beyond θ = {a:.2}°"
+                )),
             c.model3_min_x,
             c.model3_min_x_deg,
-            if c.model2_negative_from_deg.is_some() && c.model3_min_x >= 0.0 { "agrees" } else { "**differs**" }
+            if c.model2_negative_from_deg.is_some() && c.model3_min_x >= 0.0 {
+                "agrees"
+            } else {
+                "**differs**"
+            }
         );
         let _ = writeln!(
             s,
             "| Model 3 slides forward where v_slide < 0 (Fig. 4c) | {} | agrees |",
             c.model3_forward_sliding_deg
-                .map_or("v_slide never negative".to_owned(), |(a, b)| format!("v_slide < 0 from {a:.2}° to {b:.2}°"))
+                .map_or("v_slide never negative".to_owned(), |(a, b)| format!(
+                    "v_slide < 0 from {a:.2}° to {b:.2}°"
+                ))
         );
         let (dmax, dmax_at) = c.max_r_difference_mm;
         let (dflex, dflex_at) = c.max_r_difference_flexion_mm;
@@ -99,18 +106,40 @@ impl Summary {
         let _ = writeln!(
             s,
             "| f_r at θ = 0⁻, 0⁺: ({}, {}) N at η = {} kg/m and ({}, {}) N at η = {} kg/m (obs. 3) | BJK: {} N and {} N; with K nearest Ci at every sample instead of by continuity: {} N and {} N; PJ: {} N and {} N at θ = ∓{:.2}° | **partly.** The loads grow with η and stay finite with BJK while PJ's diverge like 1/sin θ (agrees). The values are smaller than the paper's 0⁻, and the sign change across 0 appears only under the alternative assembly reading (`exo.assembly = \"nearest_ci\"`), whose 0⁺ values are close to the paper's. With MODEL.md's continuity rule (the default: a mechanism cannot jump between branches unless it passes through the straight configuration) the BJK dyad never straightens (bend ≥ {:.2}°), so K stays on the fitted side of AO and f_r is smooth through 0. The paper's four values cannot all come from its own equations: f_r is linear in η for a fixed geometry, so its values extrapolate to about {:+.0} and {:+.0} N at η = 0, but without an exoskeleton f_r(0) = m[θ̈ r′(0) + θ̇²(r″(0) − r(0))], which is ≤ 0 for any θ̈ ≥ 0 because r′(0) = {:.3} mm/rad < 0 and r″(0) = {:.1} < r(0) = {:.1} mm (here {} N) |",
-            paper05.0, paper05.1, e0, paper1.0, paper1.1, e1,
-            pair(z[0].exo.bjk), pair(z[1].exo.bjk),
-            pair(z[0].exo_nearest_ci.bjk), pair(z[1].exo_nearest_ci.bjk),
-            pair(z[0].exo.pj), pair(z[1].exo.pj),
+            paper05.0,
+            paper05.1,
+            e0,
+            paper1.0,
+            paper1.1,
+            e1,
+            pair(z[0].exo.bjk),
+            pair(z[1].exo.bjk),
+            pair(z[0].exo_nearest_ci.bjk),
+            pair(z[1].exo_nearest_ci.bjk),
+            pair(z[0].exo.pj),
+            pair(z[1].exo.pj),
             z[0].theta_after_deg.unwrap_or(f64::NAN).abs(),
             self.flexion.case(KneeCase::Bjk).min_abs_bend.to_degrees(),
-            extra(paper05.0, paper1.0), extra(paper05.1, paper1.1),
-            dr0, ddr0, r0,
+            extra(paper05.0, paper1.0),
+            extra(paper05.1, paper1.1),
+            dr0,
+            ddr0,
+            r0,
             n(cmp.f_r_no_exo_at_zero, 2)
         );
-        let beyond = if cmp.pj_smaller_beyond_90 == cmp.beyond_90 { "at every sample".to_owned() } else { format!("at {} of {} samples", cmp.pj_smaller_beyond_90, cmp.beyond_90) };
-        let larger = if cmp.pj_larger_exo == cmp.exo_samples { "at every sample".to_owned() } else { format!("at {} of {} samples", cmp.pj_larger_exo, cmp.exo_samples) };
+        let beyond = if cmp.pj_smaller_beyond_90 == cmp.beyond_90 {
+            "at every sample".to_owned()
+        } else {
+            format!(
+                "at {} of {} samples",
+                cmp.pj_smaller_beyond_90, cmp.beyond_90
+            )
+        };
+        let larger = if cmp.pj_larger_exo == cmp.exo_samples {
+            "at every sample".to_owned()
+        } else {
+            format!("at {} of {} samples", cmp.pj_larger_exo, cmp.exo_samples)
+        };
         let _ = writeln!(
             s,
             "| PJ over-estimates \\|f_r\\| for −5° < θ < 90° and under-estimates it beyond (Fig. 7a) | with the exoskeleton PJ's \\|f_r\\| is larger than BJK's {larger} from −5° to 115°; without it PJ's is smaller {beyond} beyond 90° and larger or smaller by < {:.1} N below | **partly**: the under-estimate beyond 90° appears without the exoskeleton only |",
@@ -121,12 +150,18 @@ impl Summary {
             let after = self.load(&format!("{at}° (after switch)"), KneeCase::Bjk, false, get)?;
             Some(after - before)
         };
-        let (ft, ta) = ((|l: &CalfLoads| l.f_theta) as fn(&CalfLoads) -> f64, (|l: &CalfLoads| l.tau_a) as fn(&CalfLoads) -> f64);
+        let (ft, ta) = (
+            (|l: &CalfLoads| l.f_theta) as fn(&CalfLoads) -> f64,
+            (|l: &CalfLoads| l.tau_a) as fn(&CalfLoads) -> f64,
+        );
         let (s1, s2) = (format!("{sw1:.0}"), format!("{sw2:.0}"));
         let _ = writeln!(
             s,
             "| f_θ and τ_a jump where the trajectory's acceleration jumps (obs. 4) | BJK without the exoskeleton, from the one-sided values at the switches: {} N (f_θ) and {} N·m (τ_a) at {s1}°, {} N and {} N·m at {s2}° (= m r Δθ̈ and m r² Δθ̈, m = {:.2} kg) | agrees (at {s1}° instead of 20°) |",
-            n(jump(&s1, ft), 2), n(jump(&s1, ta), 2), n(jump(&s2, ft), 2), n(jump(&s2, ta), 2),
+            n(jump(&s1, ft), 2),
+            n(jump(&s1, ta), 2),
+            n(jump(&s2, ft), 2),
+            n(jump(&s2, ta), 2),
             self.mass
         );
         let _ = writeln!(

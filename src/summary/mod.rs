@@ -115,7 +115,8 @@ impl Comparison {
                 self.pj_smaller_beyond_90 += 1;
             }
         } else {
-            self.max_abs_difference_below_90 = self.max_abs_difference_below_90.max((fp - fb).abs());
+            self.max_abs_difference_below_90 =
+                self.max_abs_difference_below_90.max((fp - fb).abs());
         }
         if s.motion.theta == 0.0 {
             self.f_r_no_exo_at_zero = Some(b.no_exo.f_r);
@@ -126,7 +127,8 @@ impl Comparison {
                 if self.f_r_sign_change_deg[case].is_none() && f0.signum() != f1.signum() {
                     // Linear interpolation between the two samples.
                     let (t0, t1) = (q.motion.theta, s.motion.theta);
-                    self.f_r_sign_change_deg[case] = Some((t0 + (t1 - t0) * f0 / (f0 - f1)).to_degrees());
+                    self.f_r_sign_change_deg[case] =
+                        Some((t0 + (t1 - t0) * f0 / (f0 - f1)).to_degrees());
                 }
             }
         }
