@@ -349,15 +349,20 @@ impl Params {
         Ok((field(resolve_key(key)?).expect("resolved").get)(self))
     }
 
-    /// A numeric key's value; absent optional keys give None.
+    /// A numeric key's value; absent optional keys give None. A key of another kind is
+    /// NotNumeric, absent or not (an absent `motion.file` is not a missing number).
     pub fn get_f64(&self, key: &str) -> Result<Option<f64>, InputError> {
         let path = resolve_key(key)?;
+        let not_numeric = || InputError::NotNumeric {
+            field: path.to_owned(),
+        };
+        if !field(path).expect("resolved").kind.is_numeric() {
+            return Err(not_numeric());
+        }
         match self.get(path)? {
             Value::Float(v) => Ok(Some(v)),
             Value::Absent => Ok(None),
-            _ => Err(InputError::NotNumeric {
-                field: path.to_owned(),
-            }),
+            _ => Err(not_numeric()),
         }
     }
 
