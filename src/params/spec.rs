@@ -281,10 +281,24 @@ impl Field {
             }
             (v, _) => Err(InputError::BadValue {
                 field: self.key.to_owned(),
-                value: format!("{v:?}"),
+                value: shown(&v),
                 allowed: self.allowed(None),
             }),
         }
+    }
+}
+
+/// A value as a parameter file writes it (`""`, `["a", ""]`), for messages.
+fn shown(v: &Value) -> String {
+    match v {
+        Value::Float(x) => fmt_num(*x),
+        Value::Absent => "(absent)".to_owned(),
+        Value::Text(s) => toml::Value::String(s.clone()).to_string(),
+        Value::List(l) => format!("{l:?}"),
+        Value::Names(n) => {
+            toml::Value::Array(n.iter().cloned().map(toml::Value::String).collect()).to_string()
+        }
+        Value::Int(i) => i.to_string(),
     }
 }
 
