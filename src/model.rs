@@ -352,7 +352,9 @@ fn check_theta_align(
     condyle: &ContactModel,
     theta_align: f64,
 ) -> Result<(), InputError> {
-    let deg = theta_align.to_degrees();
+    // The value as the user gave it: degrees through radians and back are not always the same
+    // float (-30 comes back as -29.999999999999996).
+    let deg = p.exo.theta_align_deg.unwrap_or(theta_align.to_degrees());
     match motion {
         MotionSource::Trapezoid(t) => {
             let ok = theta_align >= t.theta_start - 1e-12 && theta_align <= t.theta_end + 1e-12;
