@@ -577,8 +577,8 @@ impl Model {
                     value: fmt_num(lower),
                     allowed: format!(
                         ">= |K_fit B_fit| = L2 = {:.6} m (the {} knee at theta_align, set by \
-                         {source} with exo.knee_offset_* and exo.calf_pin_*): the lower link must \
-                         reach B",
+                         {source} with exo.knee_offset_x_m, exo.knee_offset_y_m, exo.calf_pin_u_m \
+                         and exo.calf_pin_w_m): the lower link must reach B",
                         dyad.l2,
                         case.label()
                     ),
