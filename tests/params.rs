@@ -17,11 +17,12 @@ use std::path::Path;
 use std::time::Duration;
 
 use kneesim::error::exit_code;
+use kneesim::knee::KneeModel as _;
 use kneesim::params::{
-    Assembly, Bound, Field, Init, Kind, LIMITS, RSource, SPEC, TrajectoryParams, Value, field,
-    resolve_key,
+    Assembly, Bound, Field, Init, Kind, KneeSign, LIMITS, RENAMED, RSource, SPEC, TrajectoryParams,
+    Value, field, resolve_key,
 };
-use kneesim::run::{FlexionRun, FlexionSummary};
+use kneesim::run::{FlexionRun, FlexionSummary, QUANTITIES};
 use kneesim::trajectory::TimeGrid;
 use kneesim::{InputError, KneeCase, Model, Params, RunError};
 use proptest::prelude::*;
@@ -189,13 +190,15 @@ fn exit_code_of(e: InputError) -> i32 {
     exit_code(&anyhow::Error::from(e))
 }
 
-/// Every finite number of a run's summary, per knee.
+/// Every number of a run's summary, per knee: the fields and every defined per-run quantity
+/// of [`QUANTITIES`] (what the sweep CSV and the recordings write).
 fn summary_numbers(s: &FlexionSummary) -> Vec<f64> {
     KneeCase::ALL
         .iter()
         .flat_map(|c| {
             let c = s.case(*c);
-            let mut v = vec![
+            let mut v: Vec<f64> = QUANTITIES.iter().filter_map(|q| (q.get)(c)).collect();
+            v.extend([
                 c.peak_abs_f_r_exo,
                 c.peak_abs_f_theta_exo,
                 c.peak_abs_tau_a_exo,
@@ -206,7 +209,14 @@ fn summary_numbers(s: &FlexionSummary) -> Vec<f64> {
                 c.min_abs_bend,
                 c.max_residual,
                 c.max_power_residual,
-            ];
+                c.peak_abs_f_theta_no_exo,
+                c.peak_abs_tau_a_no_exo,
+                c.peak_abs_delta_f_r,
+                c.peak_abs_delta_f_theta,
+                c.peak_abs_delta_tau_a,
+                c.sum_sq_delta_f,
+                c.max_bend_cos,
+            ]);
             v.extend(
                 [
                     c.f_r_before_zero,
@@ -293,13 +303,51 @@ fn ao_distance(l1: f64, r: f64, theta: f64) -> f64 {
     ((r * c + l1).powi(2) + (r * s).powi(2)).sqrt()
 }
 
+/// θ_align of the trapezoid [rad]: absent, θ_start.
+fn theta_align_rad(p: &Params) -> f64 {
+    p.exo
+        .theta_align_deg
+        .unwrap_or(p.trajectory.theta_start_deg)
+        .to_radians()
+}
+
 /// The BJK's r at θ_align [m] with Eq. 8 (θ_align defaults to θ_start).
 fn eq8_r_align_m(p: &Params) -> f64 {
-    let align = p
-        .exo
-        .theta_align_deg
-        .unwrap_or(p.trajectory.theta_start_deg);
-    eq8_mm(&p.knee.eq8_mm, align.to_radians()) * 1e-3
+    eq8_mm(&p.knee.eq8_mm, theta_align_rad(p)) * 1e-3
+}
+
+/// The calf pin B at θ for a knee with radius r [m]: B = O + u e_r + w e_θ, O = r e_r, with
+/// e_r = (cos θ, −sin θ) and e_θ = (−sin θ, −cos θ) in the femur frame at Ci (MODEL.md §1).
+fn calf_pin_m(p: &Params, r: f64, theta: f64) -> [f64; 2] {
+    let (s, c) = theta.sin_cos();
+    let (u, w) = (p.exo.calf_pin_u_m, p.exo.calf_pin_w_m);
+    [(r + u) * c - w * s, -(r + u) * s - w * c]
+}
+
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// The thigh pin A and the exoskeleton knee at the fitting, K_fit = Ci + (k_x, k_y) [m].
+fn anchor_and_knee_fit(p: &Params) -> ([f64; 2], [f64; 2]) {
+    let e = &p.exo;
+    (
+        [e.anchor_x_m, e.anchor_y_m],
+        [e.knee_offset_x_m, e.knee_offset_y_m],
+    )
+}
+
+/// The fitted link lengths for a knee whose radius at θ_align is `r_align` [m]:
+/// L₁ = |K_fit − A|, L₂ = |B_fit − K_fit|.
+fn link_lengths(p: &Params, r_align: f64) -> (f64, f64) {
+    let (a, k) = anchor_and_knee_fit(p);
+    let b_fit = calf_pin_m(p, r_align, theta_align_rad(p));
+    (distance(k, a), distance(b_fit, k))
+}
+
+/// |AB| at θ for a knee with radius r there [m].
+fn ab_distance(p: &Params, r: f64, theta: f64) -> f64 {
+    distance(calf_pin_m(p, r, theta), anchor_and_knee_fit(p).0)
 }
 
 /// Every file name in `dir` (hidden ones included), sorted.
@@ -324,12 +372,9 @@ struct End {
     key: Option<&'static str>,
 }
 
+/// An end set by another key is no end while that (optional) key is absent.
 fn resolve_bound(b: Bound, p: &Params) -> Option<End> {
-    let other = |k: &'static str| {
-        p.get_f64(k)
-            .expect("bound keys exist")
-            .expect("bound keys are set")
-    };
+    let other = |k: &'static str| p.get_f64(k).expect("bound keys are float keys");
     Some(match b {
         Bound::Open => return None,
         Bound::Incl(value) => End {
@@ -343,12 +388,12 @@ fn resolve_bound(b: Bound, p: &Params) -> Option<End> {
             key: None,
         },
         Bound::KeyIncl(k) => End {
-            value: other(k),
+            value: other(k)?,
             incl: true,
             key: Some(k),
         },
         Bound::KeyExcl(k) => End {
-            value: other(k),
+            value: other(k)?,
             incl: false,
             key: Some(k),
         },
@@ -523,13 +568,69 @@ mod validate {
         /// A singularity threshold of 1 (every condition number is at least 1).
         singular_condition_one: [("exo.singular_condition", "1")]
             => "exo.singular_condition" = "1", allowed ["> 1 and <= 1e16"];
-        /// A fitting posture before the motion starts; the message gives the trajectory's range.
-        theta_align_before_start: [("exo.theta_align_deg", "-10")]
-            => "exo.theta_align_deg" = "-10",
-            allowed [">= trajectory.theta_start_deg = -5", "<= trajectory.theta_end_deg = 115"];
-        /// A fitting posture after the motion ends.
-        theta_align_after_end: [("exo.theta_align_deg", "120")]
-            => "exo.theta_align_deg" = "120", allowed ["<= trajectory.theta_end_deg = 115"];
+        /// A fitting posture beyond the angles any motion may have (−30° to 160°, as θ_start);
+        /// within them but outside the trapezoid it is a model check, see
+        /// `geometry::theta_align_outside_the_trapezoid`.
+        theta_align_below_range: [("exo.theta_align_deg", "-31")]
+            => "exo.theta_align_deg" = "-31", allowed ["-30 to 160"];
+        theta_align_above_range: [("exo.theta_align_deg", "160.5")]
+            => "exo.theta_align_deg" = "160.5", allowed ["-30 to 160"];
+        /// ... and the same holds with a trapezoid wide enough to contain it.
+        theta_align_below_range_of_a_wide_trapezoid: [
+            ("trajectory.theta_start_deg", "-30"),
+            ("contact.model3.eq7_roll", "[0, -1]"),
+            ("exo.theta_align_deg", "-30.5"),
+        ] => "exo.theta_align_deg" = "-30.5", allowed ["-30 to 160"];
+        /// The thigh pin A beyond a metre from Ci.
+        anchor_x_below_range: [("exo.anchor_x_m", "-1.5")]
+            => "exo.anchor_x_m" = "-1.5", allowed ["-1 to -0.01"];
+        /// ... or distal of Ci.
+        anchor_x_distal: [("exo.anchor_x_m", "0.2")]
+            => "exo.anchor_x_m" = "0.2", allowed ["-1 to -0.01"];
+        /// A thigh pin 31 cm off the femur axis.
+        anchor_y_above_range: [("exo.anchor_y_m", "0.31")]
+            => "exo.anchor_y_m" = "0.31", allowed ["-0.3 to 0.3"];
+        anchor_y_below_range: [("exo.anchor_y_m", "-0.5")]
+            => "exo.anchor_y_m" = "-0.5", allowed ["-0.3 to 0.3"];
+        /// A misalignment of the exoskeleton knee of more than 10 cm.
+        knee_offset_x_below_range: [("exo.knee_offset_x_m", "-0.2")]
+            => "exo.knee_offset_x_m" = "-0.2", allowed ["-0.1 to 0.1"];
+        knee_offset_y_above_range: [("exo.knee_offset_y_m", "0.15")]
+            => "exo.knee_offset_y_m" = "0.15", allowed ["-0.1 to 0.1"];
+        /// A calf pin 40 cm along the calf from O.
+        calf_pin_u_above_range: [("exo.calf_pin_u_m", "0.4")]
+            => "exo.calf_pin_u_m" = "0.4", allowed ["-0.3 to 0.3"];
+        /// A calf pin 25 cm across the calf.
+        calf_pin_w_below_range: [("exo.calf_pin_w_m", "-0.25")]
+            => "exo.calf_pin_w_m" = "-0.25", allowed ["-0.2 to 0.2"];
+        /// A thigh of zero length, and one over a metre.
+        thigh_length_zero: [("leg.thigh_length_m", "0")]
+            => "leg.thigh_length_m" = "0", allowed ["> 0 and <= 1"];
+        thigh_length_above_range: [("leg.thigh_length_m", "1.5")]
+            => "leg.thigh_length_m" = "1.5", allowed ["> 0 and <= 1"];
+        /// A thigh angle beyond the documented −60° to 150° (checked with the trapezoid too).
+        thigh_angle_below_range: [("motion.thigh_angle_deg", "-70")]
+            => "motion.thigh_angle_deg" = "-70", allowed ["-60 to 150"];
+        /// A negative low-pass cutoff.
+        cutoff_negative: [("motion.cutoff_hz", "-1")]
+            => "motion.cutoff_hz" = "-1", allowed ["0 to 1000"];
+        /// A negative stance threshold.
+        stance_threshold_negative: [("motion.stance_threshold_n", "-20")]
+            => "motion.stance_threshold_n" = "-20", allowed ["0 to 10000"];
+        /// A time window starting beyond 10⁶ s.
+        from_s_above_range: [("motion.from_s", "2e6")]
+            => "motion.from_s" = "2000000", allowed ["-1000000 to 1000000"];
+        /// A time window that ends where it starts; the message quotes the start.
+        to_s_equal_to_from_s: [("motion.from_s", "1"), ("motion.to_s", "1")]
+            => "motion.to_s" = "1", allowed ["> motion.from_s = 1", "<= 1000000"];
+        /// Without a start, the end still has its upper bound.
+        to_s_above_range: [("motion.to_s", "1e7")]
+            => "motion.to_s" = "10000000", allowed ["<= 1000000"];
+        /// A Butterworth filter of order 0 or 9: integers out of range.
+        filter_order_zero: [("motion.filter_order", "0")]
+            => "motion.filter_order" = "0", allowed ["an integer 1 to 8"];
+        filter_order_above_range: [("motion.filter_order", "9")]
+            => "motion.filter_order" = "9", allowed ["an integer 1 to 8"];
         /// A contact scenario that does not move.
         omega_zero: [("contact.omega_rad_s", "0")]
             => "contact.omega_rad_s" = "0", allowed ["> 0 and <= 100"];
@@ -831,6 +932,40 @@ mod validate {
                 ("eta_sweep.eta_step_kg_per_m", "50"),
             ],
             &[("exo.singular_condition", "1e16")],
+            // The exoskeleton's geometry and the thigh at their ends (validate only: the model
+            // may still find the dyad unable to reach, see `geometry`).
+            &[("exo.anchor_x_m", "-1"), ("exo.anchor_y_m", "0.3")],
+            &[("exo.anchor_x_m", "-0.01"), ("exo.anchor_y_m", "-0.3")],
+            &[
+                ("exo.knee_offset_x_m", "-0.1"),
+                ("exo.knee_offset_y_m", "0.1"),
+                ("exo.calf_pin_u_m", "-0.3"),
+                ("exo.calf_pin_w_m", "0.2"),
+            ],
+            &[
+                ("exo.knee_offset_x_m", "0.1"),
+                ("exo.knee_offset_y_m", "-0.1"),
+                ("exo.calf_pin_u_m", "0.3"),
+                ("exo.calf_pin_w_m", "-0.2"),
+            ],
+            &[("leg.thigh_length_m", "1")],
+            &[("exo.theta_align_deg", "-30")],
+            &[("exo.theta_align_deg", "160")],
+            // The motion's keys at their ends (they matter with a motion file only).
+            &[
+                ("motion.thigh_angle_deg", "-60"),
+                ("motion.cutoff_hz", "0"),
+                ("motion.stance_threshold_n", "0"),
+                ("motion.filter_order", "1"),
+                ("motion.from_s", "-1e6"),
+                ("motion.to_s", "1e6"),
+            ],
+            &[
+                ("motion.thigh_angle_deg", "150"),
+                ("motion.cutoff_hz", "1000"),
+                ("motion.stance_threshold_n", "1e4"),
+                ("motion.filter_order", "8"),
+            ],
         ] {
             params(edits)
                 .validate()
@@ -1131,6 +1266,17 @@ mod toml_errors {
                 "contact.model2.major_mm",
             ),
             ("[exo]\nassembly = 1\n", "exo.assembly"),
+            // A number where a file name, a column or a list of columns belongs.
+            ("[motion]\nfile = 5\n", "motion.file"),
+            ("[motion]\nknee_column = 1.5\n", "motion.knee_column"),
+            (
+                "[motion]\nthigh_columns = \"hip_flexion_r\"\n",
+                "motion.thigh_columns",
+            ),
+            ("[motion]\nthigh_columns = [1]\n", "motion.thigh_columns"),
+            ("[motion]\nfilter_order = 2.5\n", "motion.filter_order"),
+            ("[motion]\nknee_sign = 2\n", "motion.knee_sign"),
+            ("[motion]\nangle_unit = \"grad\"\n", "motion.angle_unit"),
         ] {
             let e = toml_error(text);
             let msg = e.to_string();
@@ -1174,14 +1320,20 @@ mod toml_errors {
         let path = dir.path().join("p.toml");
         std::fs::write(
             &path,
-            "[exo]\neta_kg_per_m = 1.5\ntheta_align_deg = 10\n[contact.model2]\nmajor_mm = 30\n",
+            "[exo]\neta_kg_per_m = 1.5\ntheta_align_deg = 10\nanchor_y_m = -0.02\n\
+             [contact.model2]\nmajor_mm = 30\n\
+             [motion]\nknee_sign = -1\nfilter_order = 2\nthigh_columns = []\n",
         )
         .unwrap();
         let p = Params::from_file(&path).expect("valid file");
         let mut expected = Params::default();
         expected.exo.eta_kg_per_m = 1.5;
         expected.exo.theta_align_deg = Some(10.0);
+        expected.exo.anchor_y_m = -0.02;
         expected.contact.model2.major_mm = 30.0;
+        expected.motion.knee_sign = KneeSign::Negative;
+        expected.motion.filter_order = 2;
+        expected.motion.thigh_columns = Some(vec![]);
         assert_eq!(p, expected);
     }
 
@@ -1242,6 +1394,254 @@ mod toml_errors {
         assert_eq!(p, Params::default());
         assert_eq!(p.get_f64("exo.theta_align_deg"), Ok(None));
         assert_eq!(p.get_f64("eta"), Ok(Some(0.5)));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3b. `Params::set_toml` (what bindings call) and parameter files that name other files
+// ---------------------------------------------------------------------------------------------
+
+mod set_toml_and_files {
+    use super::*;
+
+    /// A valid TOML value for every key (not its default): floats inside their range, typed
+    /// as a float and as an integer where one fits, each name of a choice (knee_sign's also as
+    /// integers), lists, texts, names and integers.
+    fn valid_values(f: &Field) -> Vec<toml::Value> {
+        use toml::Value as T;
+        let d = Params::default();
+        match f.kind {
+            Kind::Float { .. } | Kind::OptFloat { .. } => {
+                let (lo, hi) = resolved_range(f, &d);
+                let v = inside(lo, hi, 4, 0.61);
+                let mut out = vec![T::Float(v)];
+                let i = v.round();
+                if admits(lo, hi, i) && i != v {
+                    out.push(T::Integer(i as i64));
+                }
+                out
+            }
+            Kind::Choice(names) => names
+                .iter()
+                .map(|n| match n.parse::<i64>() {
+                    Ok(i) => T::Integer(i),
+                    Err(_) => T::String((*n).to_owned()),
+                })
+                .chain(names.iter().map(|n| T::String((*n).to_owned())))
+                .collect(),
+            Kind::Coeffs { max_len, .. } => vec![
+                T::Array((0..max_len).map(|i| T::Float(i as f64 * 0.25)).collect()),
+                T::Array(vec![T::Integer(250), T::Float(-0.5)]),
+            ],
+            Kind::Text | Kind::OptText { .. } => vec![T::String("some dir/knee_angle_l".into())],
+            Kind::Names { .. } => vec![
+                T::Array(vec![
+                    T::String("hip_flexion_l".into()),
+                    T::String("x".into()),
+                ]),
+                T::Array(vec![]),
+            ],
+            Kind::Int { min, max } => vec![T::Integer(min), T::Integer(max)],
+        }
+    }
+
+    /// The value a key holds after a valid TOML value (integers are floats for float keys).
+    fn expected_value(f: &Field, v: &toml::Value) -> Value {
+        use toml::Value as T;
+        let number = |v: &T| match v {
+            T::Float(x) => *x,
+            T::Integer(i) => *i as f64,
+            other => panic!("{other} is not a number"),
+        };
+        match (f.kind, v) {
+            (Kind::Float { .. } | Kind::OptFloat { .. }, v) => Value::Float(number(v)),
+            (Kind::Int { .. }, T::Integer(i)) => Value::Int(*i),
+            (Kind::Choice(_), T::Integer(i)) => Value::Text(i.to_string()),
+            (_, T::String(s)) => Value::Text(s.clone()),
+            (Kind::Coeffs { .. }, T::Array(a)) => Value::List(a.iter().map(number).collect()),
+            (Kind::Names { .. }, T::Array(a)) => Value::Names(
+                a.iter()
+                    .map(|x| x.as_str().expect("a name").to_owned())
+                    .collect(),
+            ),
+            (_, v) => panic!("{}: unexpected {v}", f.key),
+        }
+    }
+
+    /// For every key and valid value, `set_toml` sets exactly what the same value in a file
+    /// sets (and, for numbers, lists and choices, what `--set` with the value's literal
+    /// sets), through the full key, the leaf name and the aliases; only that key changes.
+    #[test]
+    fn set_toml_sets_what_a_file_sets() {
+        let d = Params::default();
+        for f in SPEC {
+            let (section, leaf) = f.key.rsplit_once('.').unwrap();
+            for v in valid_values(f) {
+                let from_file = Params::from_toml_str(&format!("[{section}]\n{leaf} = {v}\n"))
+                    .unwrap_or_else(|e| panic!("{} = {v} in a file: {e}", f.key));
+                let names = [f.key, leaf].into_iter().chain(f.aliases.iter().copied());
+                for name in names {
+                    let mut p = d.clone();
+                    p.set_toml(name, &v)
+                        .unwrap_or_else(|e| panic!("set_toml({name}, {v}): {e}"));
+                    assert_eq!(p, from_file, "set_toml({name}, {v})");
+                }
+                assert_eq!(
+                    (f.get)(&from_file),
+                    expected_value(f, &v),
+                    "{} = {v}",
+                    f.key
+                );
+                for g in SPEC.iter().filter(|g| g.key != f.key) {
+                    assert_eq!(
+                        (g.get)(&from_file),
+                        (g.get)(&d),
+                        "{} changed {}",
+                        f.key,
+                        g.key
+                    );
+                }
+                if !matches!(
+                    f.kind,
+                    Kind::Text | Kind::OptText { .. } | Kind::Names { .. }
+                ) {
+                    let mut p = d.clone();
+                    p.set(f.key, &v.to_string()).unwrap();
+                    assert_eq!(p, from_file, "--set {}={v}", f.key);
+                }
+                f.check(&from_file)
+                    .unwrap_or_else(|e| panic!("{} = {v} is inside: {e}", f.key));
+            }
+        }
+    }
+
+    /// `set_toml` checks types, not ranges (as a file): an out-of-range value is set and
+    /// `validate` refuses it with the same error as the file; unknown keys get the nearest key.
+    #[test]
+    fn set_toml_leaves_ranges_to_validate() {
+        let mut p = Params::default();
+        p.set_toml("eta", &toml::Value::Integer(-1)).unwrap();
+        assert_eq!(p.exo.eta_kg_per_m, -1.0);
+        let e = p.validate().expect_err("out of range");
+        assert_out_of_range(&e, "exo.eta_kg_per_m", "-1", &["0 to 50"]);
+        assert_eq!(toml_error("[exo]\neta_kg_per_m = -1\n"), e);
+
+        let mut p = Params::default();
+        p.set_toml("exo.anchor_x_m", &toml::Value::Float(-0.005))
+            .unwrap();
+        let e = p.validate().expect_err("out of range");
+        assert_out_of_range(&e, "exo.anchor_x_m", "-0.005", &["-1 to -0.01"]);
+
+        let mut p = Params::default();
+        let e = p
+            .set_toml("exo.etaa", &toml::Value::Float(1.0))
+            .expect_err("unknown");
+        assert_eq!(
+            e,
+            InputError::UnknownKey {
+                key: "exo.etaa".into(),
+                suggestion: Some("exo.eta_kg_per_m".into()),
+            }
+        );
+        assert_eq!(resolve_key("exo.etaa"), Err(e));
+        let nan = toml::Value::Array(vec![toml::Value::Float(f64::NAN)]);
+        p.set_toml("knee.eq8_mm", &nan).expect("a list of numbers");
+        let e = p.validate().expect_err("NaN in a list");
+        assert_out_of_range(&e, "knee.eq8_mm[0]", "NaN", &["finite"]);
+    }
+
+    /// Copies the walking trial's motion and ground reactions to `motion` and `grf` under `dir`.
+    fn copy_walking_trial(dir: &Path, motion: &str, grf: &str) {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/opensim");
+        for (from, to) in [
+            ("subject01_walk1_ik.mot", motion),
+            ("subject01_walk1_grf.mot", grf),
+        ] {
+            let to = dir.join(to);
+            std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+            std::fs::copy(data.join(from), to).unwrap();
+        }
+    }
+
+    /// Relative `motion.file` and `motion.grf_file` in a parameter file are taken relative to
+    /// the file's folder (not the working directory): `from_file` resolves them, and the model
+    /// then reads both. `from_toml_str` has no folder and leaves them as written; absolute
+    /// names are left alone.
+    #[test]
+    fn relative_motion_files_resolve_against_the_parameter_file() {
+        let tmp = TempDir::new().unwrap();
+        let cfg = tmp.path().join("config");
+        copy_walking_trial(
+            tmp.path(),
+            "trials/kneesim-params-test-walk.mot",
+            "config/grf/kneesim-params-test-grf.mot",
+        );
+        let text = "[motion]\n\
+                    file = \"../trials/kneesim-params-test-walk.mot\"\n\
+                    grf_file = \"grf/kneesim-params-test-grf.mot\"\n";
+        let path = cfg.join("walk.toml");
+        std::fs::write(&path, text).unwrap();
+
+        let p = Params::from_file(&path).expect("valid file");
+        let file = cfg.join("../trials/kneesim-params-test-walk.mot");
+        let grf = cfg.join("grf/kneesim-params-test-grf.mot");
+        assert_eq!(
+            p.motion.file.as_deref(),
+            Some(file.display().to_string().as_str())
+        );
+        assert_eq!(
+            p.motion.grf_file.as_deref(),
+            Some(grf.display().to_string().as_str())
+        );
+        let mut expected = Params::default();
+        expected.motion.file = p.motion.file.clone();
+        expected.motion.grf_file = p.motion.grf_file.clone();
+        assert_eq!(p, expected, "only the two file names are set");
+        let model = Model::new(p).expect("both files are found next to the parameter file");
+        assert!(model.motion.measured().is_some());
+        assert!(
+            (0..model.grid.len()).any(|i| model.motion.stance_at(model.grid.time(i)).is_some())
+        );
+
+        // Without a folder the names stay relative: they do not exist from the working
+        // directory, and the error names the file.
+        let p = Params::from_toml_str(text).unwrap();
+        assert_eq!(
+            p.motion.file.as_deref(),
+            Some("../trials/kneesim-params-test-walk.mot")
+        );
+        assert_eq!(
+            p.motion.grf_file.as_deref(),
+            Some("grf/kneesim-params-test-grf.mot")
+        );
+        let e = Model::new(p).expect_err("not relative to the working directory");
+        assert!(
+            e.to_string().contains("kneesim-params-test-walk.mot"),
+            "{e}"
+        );
+        assert_eq!(exit_code_of(e), 2);
+
+        // Absolute names are kept as written.
+        let abs_file = tmp.path().join("trials/kneesim-params-test-walk.mot");
+        let abs_grf = cfg.join("grf/kneesim-params-test-grf.mot");
+        let other = tmp.path().join("elsewhere/abs.toml");
+        std::fs::create_dir_all(other.parent().unwrap()).unwrap();
+        let text = format!(
+            "[motion]\nfile = {}\ngrf_file = {}\n",
+            toml::Value::String(abs_file.display().to_string()),
+            toml::Value::String(abs_grf.display().to_string())
+        );
+        std::fs::write(&other, text).unwrap();
+        let p = Params::from_file(&other).unwrap();
+        assert_eq!(p.motion.file, Some(abs_file.display().to_string()));
+        assert_eq!(p.motion.grf_file, Some(abs_grf.display().to_string()));
+        Model::new(p).expect("absolute names are read as they are");
+
+        // A file without motion keys keeps the trapezoid.
+        let plain = cfg.join("plain.toml");
+        std::fs::write(&plain, "[exo]\neta_kg_per_m = 1\n").unwrap();
+        let p = Params::from_file(&plain).unwrap();
+        assert_eq!((p.motion.file, p.motion.grf_file), (None, None));
     }
 }
 
@@ -1366,35 +1766,300 @@ mod geometry {
         assert_eq!(exit_code_of(e), 2);
     }
 
-    /// Every `section.key` an error message tells the user to change must exist.
+    /// The keys a word of an error message's advice stands for: the key itself, or every key
+    /// a `prefix*` pattern (`exo.calf_pin_*`) matches. Empty: the word names no key.
+    fn keys_named_by(word: &str) -> Vec<&'static str> {
+        match word.strip_suffix('*') {
+            Some(prefix) => SPEC
+                .iter()
+                .map(|f| f.key)
+                .filter(|k| k.starts_with(prefix))
+                .collect(),
+            None => field(word).map(|f| f.key).into_iter().collect(),
+        }
+    }
+
+    /// Every `section.key` (or `section.prefix*`) an error message tells the user to change
+    /// must exist, and the advice covers every key the error reports in `keys()`.
     #[test]
     fn unreachable_message_names_existing_keys() {
-        let msg = geometry_error(&[("exo.anchor_x_m", "-0.01")]).to_string();
+        let e = geometry_error(&[("exo.anchor_x_m", "-0.01")]);
+        let msg = e.to_string();
         let advice = msg
             .split("change ")
             .nth(1)
             .expect("the message gives advice");
+        let mut advised = BTreeSet::new();
         for word in advice.split([' ', ',', '(', ')']) {
             if word.contains('.') && word.contains('_') {
-                assert!(field(word).is_some(), "`{word}` is not a key: {msg}");
+                let keys = keys_named_by(word);
+                assert!(!keys.is_empty(), "`{word}` is not a key: {msg}");
+                advised.extend(keys);
             }
         }
-        assert!(advice.contains("exo.anchor_x_m"), "{msg}");
+        for key in e.keys() {
+            assert!(field(key).is_some(), "{key} is not a key");
+            assert!(advised.contains(key), "the advice omits {key}: {msg}");
+        }
+        for key in [
+            "exo.anchor_x_m",
+            "exo.anchor_y_m",
+            "exo.knee_offset_x_m",
+            "exo.knee_offset_y_m",
+            "exo.calf_pin_u_m",
+            "exo.calf_pin_w_m",
+            "exo.theta_align_deg",
+        ] {
+            assert!(e.keys().contains(&key), "{key} not among {:?}", e.keys());
+        }
     }
 
-    /// The key the exoskeleton's geometry replaced says what to set instead.
+    /// A fitting posture within the angles allowed (−30° to 160°) but outside the trapezoid
+    /// passes `validate`; the model refuses it, naming the key, the value as typed and the
+    /// trajectory's range. Its ends are allowed.
     #[test]
-    fn the_replaced_upper_link_key_says_what_to_set() {
-        for key in ["exo.upper_link_length_m", "upper_link_length_m"] {
-            let e = Params::default().set(key, "0.4").expect_err("replaced");
-            assert!(
-                matches!(&e, InputError::Renamed { key, .. } if key == "exo.upper_link_length_m"),
-                "{e:?}"
+    fn theta_align_outside_the_trapezoid() {
+        // -30 and -29.8 do not survive degrees → radians → degrees unchanged: the message must
+        // still quote them as typed.
+        for value in ["-10", "-30", "-29.8", "-5.000001", "115.5", "120", "160"] {
+            let e = geometry_error(&[("exo.theta_align_deg", value)]);
+            assert_out_of_range(
+                &e,
+                "exo.theta_align_deg",
+                value,
+                &[
+                    "within the trajectory",
+                    "trajectory.theta_start_deg = -5",
+                    "trajectory.theta_end_deg = 115",
+                ],
             );
-            assert!(e.to_string().contains("exo.anchor_x_m"), "{e}");
+            assert_eq!(exit_code_of(e), 2);
         }
-        let e = toml_error("[exo]\nupper_link_length_m = 0.4\n");
-        assert!(matches!(e, InputError::Renamed { .. }), "{e:?}");
+        // The range follows the trajectory's keys.
+        let e = geometry_error(&[
+            ("trajectory.theta_start_deg", "10"),
+            ("trajectory.theta_end_deg", "90.5"),
+            ("exo.theta_align_deg", "5"),
+        ]);
+        assert_out_of_range(
+            &e,
+            "exo.theta_align_deg",
+            "5",
+            &[
+                "trajectory.theta_start_deg = 10",
+                "trajectory.theta_end_deg = 90.5",
+            ],
+        );
+        // On the trajectory the θ_align check passes; the dyad fitted there may still be
+        // unable to follow the motion (at θ_align = 0 the BJK's r grows on the hyperextension
+        // side while the dyad is straight), which is the reach check's error, naming the key.
+        for value in ["-5", "0", "60.25", "115"] {
+            match Model::new(params(&[("exo.theta_align_deg", value), ("dt", "0.01")])) {
+                Ok(model) => {
+                    let align: f64 = value.parse().unwrap();
+                    assert!((model.theta_align - align.to_radians()).abs() < 1e-15);
+                    assert_eq!(
+                        model.resolved("exo.theta_align_deg"),
+                        Some(model.theta_align.to_degrees())
+                    );
+                }
+                Err(e) => {
+                    assert!(
+                        matches!(e, InputError::Unreachable { .. })
+                            && names(&e, "exo.theta_align_deg"),
+                        "θ_align = {value} is on the trajectory: {e}"
+                    );
+                    assert_ne!(value, "-5", "the default fitting posture: {e}");
+                }
+            }
+        }
+    }
+
+    /// The lower link must reach the calf pin B = O + u e_r + w e_θ from K_fit: L₂ = |B_fit −
+    /// K_fit| (re-derived here), not r(θ_align), once the pin or the knee are offset.
+    #[test]
+    fn lower_link_must_reach_an_offset_calf_pin() {
+        // The general geometry of tests/dynamics.rs, with the calf pin further down the calf.
+        let edits = [
+            ("exo.anchor_x_m", "-0.38"),
+            ("exo.anchor_y_m", "-0.03"),
+            ("exo.knee_offset_x_m", "0.01"),
+            ("exo.knee_offset_y_m", "0.015"),
+            ("exo.calf_pin_u_m", "0.12"),
+            ("exo.calf_pin_w_m", "0.02"),
+            ("exo.theta_align_deg", "40"),
+        ];
+        let p = params(&edits);
+        let (_, l2) = link_lengths(&p, eq8_r_align_m(&p));
+        assert!(l2 > 0.37, "L2 = {l2}");
+        let e = geometry_error(&edits);
+        assert_out_of_range(
+            &e,
+            "exo.lower_link_length_m",
+            "0.37",
+            &[&format!("L2 = {l2:.6} m"), "BJK", "knee.eq8_mm"],
+        );
+        // The message names every key that placed K_fit and B_fit.
+        for (key, _) in &edits[2..] {
+            assert!(names(&e, key), "{e} does not name {key}");
+        }
+        // A lower link just long enough for both knees is accepted.
+        let mut longer = edits.to_vec();
+        let reach = format!("{}", (l2 * 1e4).ceil() / 1e4);
+        longer.push(("exo.lower_link_length_m", &reach));
+        let model = Model::new(params(&longer)).expect("the lower link reaches B");
+        for case in KneeCase::ALL {
+            let d = &model.dyads[case];
+            let (l1, l2) = link_lengths(&p, model.knees[case].radial(model.theta_align).r);
+            assert!(
+                (d.l1 - l1).abs() < 1e-15 && (d.l2 - l2).abs() < 1e-12,
+                "{case:?}"
+            );
+        }
+    }
+
+    /// With the thigh pin off the femur axis, the knee misaligned and the calf pin off O, the
+    /// unreachable posture's |AB| and the link lengths are those of A, K_fit and B re-derived
+    /// here.
+    #[test]
+    fn unreachable_with_offsets_and_pins() {
+        let edits = [
+            ("exo.anchor_x_m", "-0.01"),
+            ("exo.anchor_y_m", "0.005"),
+            ("exo.knee_offset_x_m", "0.003"),
+            ("exo.knee_offset_y_m", "-0.002"),
+            ("exo.calf_pin_u_m", "0.02"),
+            ("exo.calf_pin_w_m", "0.01"),
+        ];
+        let p = params(&edits);
+        let e = geometry_error(&edits);
+        let InputError::Unreachable {
+            posture,
+            ao_m,
+            l1_m,
+            l2_m,
+            min_m,
+            max_m,
+        } = &e
+        else {
+            panic!("expected Unreachable, got {e:?}");
+        };
+        let (l1, l2) = link_lengths(&p, eq8_r_align_m(&p));
+        assert!((l1_m - l1).abs() < 1e-15, "L1 {l1_m} vs {l1}");
+        assert!((l2_m - l2).abs() < 1e-12, "L2 {l2_m} vs {l2}");
+        assert!((min_m - (l2 - l1).abs()).abs() < 1e-12 && (max_m - (l1 + l2)).abs() < 1e-12);
+        let (_, t, knee) = parse_posture(posture);
+        assert_eq!(knee, "BJK");
+        let times = grid_times(&p.trajectory);
+        let i = times
+            .iter()
+            .position(|&ti| (ti - t).abs() < 5e-5 + 1e-12)
+            .expect("t is a sample");
+        let ab = |tj: f64| {
+            let th = trapezoid_theta(&p.trajectory, tj);
+            ab_distance(&p, eq8_mm(&p.knee.eq8_mm, th) * 1e-3, th)
+        };
+        assert!(
+            (ab(times[i]) - ao_m).abs() < 1e-12,
+            "|AB| {} vs {ao_m}",
+            ab(times[i])
+        );
+        assert!(!(*min_m..=*max_m).contains(ao_m));
+        for &tj in &times[..i] {
+            assert!(
+                (min_m - 1e-12..=max_m + 1e-12).contains(&ab(tj)),
+                "t = {tj} is unreachable before"
+            );
+        }
+    }
+
+    /// A thigh pin A on K_fit (an upper link shorter than 1 mm) is refused naming the four keys
+    /// that place A and K.
+    #[test]
+    fn upper_link_shorter_than_a_millimetre() {
+        let e = geometry_error(&[
+            ("exo.anchor_x_m", "-0.01"),
+            ("exo.anchor_y_m", "0.0004"),
+            ("exo.knee_offset_x_m", "-0.0097"),
+        ]);
+        assert_limit(
+            &e,
+            &[
+                "exo.anchor_x_m",
+                "exo.anchor_y_m",
+                "exo.knee_offset_x_m",
+                "exo.knee_offset_y_m",
+            ],
+            &["5.000e-4 m", "at least 1 mm"],
+        );
+        assert_eq!(exit_code_of(e), 2);
+    }
+
+    /// Every replaced key (RENAMED) is refused with what to set instead — through `--set` with
+    /// the full key and the leaf name, `set_toml`, `get`, and in a file as a section key, a
+    /// dotted key or a top-level leaf — and leaves the parameters alone.
+    #[test]
+    fn replaced_keys_say_what_to_set() {
+        assert!(!RENAMED.is_empty());
+        for (old, instead) in RENAMED {
+            assert!(field(old).is_none(), "{old} is both replaced and a key");
+            let expected = InputError::Renamed {
+                key: (*old).to_owned(),
+                instead: (*instead).to_owned(),
+            };
+            // What to set instead names existing keys.
+            let named: Vec<&str> = instead
+                .split([' ', ',', '(', ')', '='])
+                .filter(|w| w.contains('.') && w.contains('_'))
+                .collect();
+            assert!(!named.is_empty(), "{instead}");
+            for k in &named {
+                assert!(field(k).is_some(), "`{k}` in `{instead}` is not a key");
+            }
+            let msg = expected.to_string();
+            assert!(
+                msg.contains(&format!("`{old}`")) && msg.contains(instead),
+                "{msg}"
+            );
+            assert_eq!(expected.keys(), [*old]);
+            assert_eq!(exit_code_of(expected.clone()), 2);
+
+            let (section, leaf) = old.rsplit_once('.').unwrap();
+            for key in [*old, leaf] {
+                assert_eq!(resolve_key(key), Err(expected.clone()), "{key}");
+                let mut p = Params::default();
+                assert_eq!(p.set(key, "0.4"), Err(expected.clone()), "--set {key}");
+                assert_eq!(
+                    p.set_toml(key, &toml::Value::Float(0.4)),
+                    Err(expected.clone()),
+                    "{key}"
+                );
+                assert_eq!(p.get(key), Err(expected.clone()), "{key}");
+                assert_eq!(p, Params::default());
+            }
+            for text in [
+                format!("[{section}]\n{leaf} = 0.4\n"),
+                format!("{old} = 0.4\n"),
+                format!("{leaf} = 0.4\n"),
+                // With valid keys around it.
+                format!("[{section}]\neta_kg_per_m = 1.0\n{leaf} = 0.4\n"),
+            ] {
+                assert_eq!(
+                    Params::from_toml_str(&text),
+                    Err(expected.clone()),
+                    "{text}"
+                );
+            }
+            let dir = TempDir::new().unwrap();
+            let path = dir.path().join("old.toml");
+            std::fs::write(&path, format!("[{section}]\n{leaf} = 0.4\n")).unwrap();
+            assert_eq!(Params::from_file(&path), Err(expected.clone()));
+        }
+        // The upper link's replacement in particular points at the thigh pin.
+        let e = Params::default()
+            .set("upper_link_length_m", "0.4")
+            .expect_err("replaced");
+        assert!(e.to_string().contains("exo.anchor_x_m"), "{e}");
     }
 
     /// flexion.rrd drives the Model 3 condyle over the trajectory. θ_end = 135° and θ_start =
@@ -1624,12 +2289,41 @@ mod round_trip {
         p.to_commented_toml(&|k| model.resolved(k))
     }
 
-    /// The optional keys: absent by default, standing for a value derived from other keys.
+    /// The optional keys (numbers, file names, column lists): absent by default, standing for
+    /// a value derived from other keys or for what their `absent` text says.
     fn optional_keys() -> Vec<&'static str> {
         SPEC.iter()
-            .filter(|f| matches!(f.kind, Kind::OptFloat { .. }))
+            .filter(|f| {
+                matches!(
+                    f.kind,
+                    Kind::OptFloat { .. } | Kind::OptText { .. } | Kind::Names { .. }
+                )
+            })
             .map(|f| f.key)
             .collect()
+    }
+
+    /// What an optional key's absence stands for, as the spec documents it.
+    fn absent_text(f: &Field) -> &'static str {
+        match f.kind {
+            Kind::OptFloat { absent, .. } | Kind::OptText { absent } | Kind::Names { absent } => {
+                absent
+            }
+            _ => panic!("{} is not optional", f.key),
+        }
+    }
+
+    /// The defaults with every optional key present (the motion's keys as for a motion file).
+    fn all_keys_present() -> Params {
+        params(&[
+            ("exo.theta_align_deg", "0"),
+            ("knee.r_pj_mm", "260"),
+            ("motion.file", "walk.mot"),
+            ("motion.thigh_columns", "hip_flexion_r, pelvis_tilt"),
+            ("motion.from_s", "0.5"),
+            ("motion.to_s", "1.5"),
+            ("motion.grf_file", "grf.mot"),
+        ])
     }
 
     #[test]
@@ -1672,6 +2366,39 @@ mod round_trip {
         assert_eq!(back, p);
         assert_eq!(back.trajectory.dt_s, 1e-7);
         assert_eq!(Params::from_toml_str(&p.to_toml_string()).unwrap(), p);
+    }
+
+    /// The motion's keys round-trip too: integer-named choices, an empty list of columns (not
+    /// the same as an absent one), an integer, texts with spaces, quotes and non-ASCII letters.
+    #[test]
+    fn motion_values_round_trip() {
+        let p = params(&[
+            ("motion.file", "trials/walk 1 \"fast\" ü.mot"),
+            ("motion.knee_column", "knee_angle_l"),
+            ("motion.thigh_columns", "[]"),
+            ("motion.knee_sign", "-1"),
+            ("motion.angle_unit", "rad"),
+            ("motion.from_s", "0.25"),
+            ("motion.to_s", "1e3"),
+            ("motion.filter_order", "2"),
+            ("motion.cutoff_hz", "0"),
+            ("motion.grf_file", "C:\\data\\grf.mot"),
+            ("motion.grf_column", "1_ground_force_vy"),
+            ("motion.stance_threshold_n", "1e4"),
+            ("leg.thigh_length_m", "0.45"),
+        ]);
+        assert_eq!(
+            p.motion.file.as_deref(),
+            Some("trials/walk 1 \"fast\" ü.mot")
+        );
+        assert_eq!(p.motion.grf_file.as_deref(), Some("C:\\data\\grf.mot"));
+        assert_eq!(p.motion.thigh_columns, Some(vec![]));
+        assert_eq!(p.motion.knee_sign, KneeSign::Negative);
+        p.validate().expect("valid");
+        for text in [p.to_toml_string(), p.to_commented_toml(&|_| None)] {
+            assert_eq!(Params::from_toml_str(&text), Ok(p.clone()), "{text}");
+        }
+        assert_eq!(Params::from_table(&p.to_table()), Ok(p));
     }
 
     /// The largest values of the spec print as valid TOML floats (`1e16`, not a 17-digit
@@ -1721,11 +2448,16 @@ mod round_trip {
         for s in &serialised {
             assert!(documented.contains(s), "{s} is not in SPEC");
         }
-        // With the optional keys present, the two sets coincide.
-        let p = params(&[("exo.theta_align_deg", "0"), ("knee.r_pj_mm", "260")]);
+        // With the optional keys present, the two sets coincide, and they read back.
+        let p = all_keys_present();
         let mut all = BTreeSet::new();
         leaf_paths(&p.to_table(), "", &mut all);
         assert_eq!(all, documented);
+        assert_eq!(Params::from_toml_str(&p.to_toml_string()), Ok(p.clone()));
+        assert_eq!(
+            Params::from_toml_str(&p.to_commented_toml(&|_| None)),
+            Ok(p)
+        );
     }
 
     /// Every key appears in the commented TOML under its section, with its doc and its allowed
@@ -1764,8 +2496,16 @@ mod round_trip {
                 lines[i + 1]
             );
         }
-        // θ_align stands for θ_start, r_pj for Eq. 8 at θ_align.
+        // θ_align stands for θ_start, r_pj for Eq. 8 at θ_align; the motion's optional keys
+        // say what their absence means.
         assert!(text.contains("\n# theta_align_deg = -5.0\n"), "{text}");
+        for f in SPEC.iter().filter(|f| {
+            optional.contains(&f.key) && !["exo.theta_align_deg", "knee.r_pj_mm"].contains(&f.key)
+        }) {
+            let leaf = f.key.rsplit('.').next().unwrap();
+            let line = format!("\n# {leaf} = (absent: {})\n", absent_text(f));
+            assert!(text.contains(&line), "{}: no `{line}`", f.key);
+        }
         let r = eq8_mm(&Params::default().knee.eq8_mm, (-5f64).to_radians());
         let shown: f64 = between(&text, "\n# r_pj_mm = ", "\n")
             .parse()
@@ -1774,12 +2514,14 @@ mod round_trip {
             (shown - r).abs() < 1e-9,
             "r_pj shown as {shown}, Eq. 8 gives {r}"
         );
-        // Without a model, absent keys say what they stand for.
+        // Without a model, every absent key says what it stands for.
         let text = Params::default().to_commented_toml(&|_| None);
-        assert!(
-            text.contains("\n# theta_align_deg = (absent: theta_start_deg)\n"),
-            "{text}"
-        );
+        for f in SPEC.iter().filter(|f| optional.contains(&f.key)) {
+            let leaf = f.key.rsplit('.').next().unwrap();
+            let line = format!("\n# {leaf} = (absent: {})\n", absent_text(f));
+            assert!(text.contains(&line), "{}: no `{line}` in\n{text}", f.key);
+        }
+        assert!(text.contains("\n# theta_align_deg = (absent: the motion's first angle)\n"));
         assert!(text.contains("\n# r_pj_mm = (absent: r(theta_align) of the BJK)\n"));
     }
 
@@ -1963,13 +2705,37 @@ fn builds_and_runs_or_names(p: &Params, keys: &[&str]) -> Result<Option<Model>, 
 mod properties {
     use super::*;
 
-    /// The spec's float ranges are usable as regions: both ends finite where given, the
-    /// default inside, and a key's bound keys are float keys listed before it (so that a
-    /// parameter set can be drawn key by key).
+    /// The spec's regions are usable: float ranges have finite ends where given, the default
+    /// inside, and a key's bound keys are float keys (optional or not) listed before it (so
+    /// that a parameter set can be drawn key by key); integer ranges are non-empty with the
+    /// default inside; choices have distinct names with the default among them; texts have a
+    /// non-empty default.
     #[test]
     fn spec_regions_are_well_formed() {
         let d = Params::default();
         for (i, f) in SPEC.iter().enumerate() {
+            match (f.kind, (f.get)(&d)) {
+                (Kind::Int { min, max }, Value::Int(v)) => {
+                    assert!(min < max, "{}: empty integer range", f.key);
+                    assert!(
+                        (min..=max).contains(&v),
+                        "{}'s default {v} is outside",
+                        f.key
+                    );
+                    assert_eq!(f.allowed(None), format!("an integer {min} to {max}"));
+                }
+                (Kind::Choice(names), Value::Text(v)) => {
+                    assert!(names.len() >= 2, "{}: nothing to choose", f.key);
+                    let distinct: BTreeSet<&str> = names.iter().copied().collect();
+                    assert_eq!(distinct.len(), names.len(), "{}: a name twice", f.key);
+                    assert!(names.contains(&v.as_str()), "{}'s default {v}", f.key);
+                }
+                (Kind::Text, Value::Text(v)) => assert!(!v.trim().is_empty(), "{}", f.key),
+                (Kind::Text | Kind::Int { .. } | Kind::Choice(_), v) => {
+                    panic!("{}'s default {v:?} is not of its kind", f.key)
+                }
+                _ => {}
+            }
             let Some((lo, hi)) = f.kind.bounds() else {
                 continue;
             };
@@ -1978,7 +2744,7 @@ mod properties {
                     Bound::KeyIncl(k) | Bound::KeyExcl(k) => {
                         let j = SPEC.iter().position(|g| g.key == k).expect("bound key");
                         assert!(j < i, "{}'s bound {k} comes after it", f.key);
-                        assert!(matches!(SPEC[j].kind, Kind::Float { .. }), "{k}");
+                        assert!(SPEC[j].kind.is_numeric(), "{k}");
                     }
                     Bound::Incl(v) | Bound::Excl(v) => assert!(v.is_finite(), "{}", f.key),
                     Bound::Open => {}
@@ -2288,9 +3054,10 @@ mod properties {
         }
     }
 
-    /// Values of the wrong type for every key of the spec, through `--set` and (where the
-    /// literal is a TOML value) in a file: BadValue naming the key and its allowed values, the
-    /// parameters left alone.
+    /// Values of the wrong type for every key of the spec, through `--set`, `set_toml` and
+    /// (where the literal is a TOML value) in a file: BadValue naming the key and its allowed
+    /// values, the parameters left alone. A number where a text or a list of names belongs is
+    /// one of them.
     #[test]
     fn every_key_refuses_wrong_types() {
         for f in SPEC {
@@ -2311,6 +3078,11 @@ mod properties {
                 ],
                 Kind::Choice(_) => &[
                     "1",
+                    "-1",
+                    "2",
+                    "0",
+                    "1.0",
+                    "-1.0",
                     "2.5",
                     "true",
                     "[\"eq8\"]",
@@ -2330,19 +3102,59 @@ mod properties {
                     "nan",
                     "abc",
                 ],
-                Kind::Text | Kind::OptText { .. } => &["5", "2.5", "true", "[\"a\"]", "{ a = 1 }"],
-                Kind::Names { .. } => &["5", "\"a\"", "true", "[1, 2]", "{ a = 1 }"],
-                Kind::Int { .. } => &["2.5", "\"4\"", "true", "[4]", "{ a = 1 }", "abc"],
+                Kind::Text | Kind::OptText { .. } => &[
+                    "5",
+                    "-1",
+                    "2.5",
+                    "nan",
+                    "true",
+                    "[\"a\"]",
+                    "{ a = 1 }",
+                    "1979-05-27",
+                ],
+                Kind::Names { .. } => &[
+                    "5",
+                    "\"a\"",
+                    "true",
+                    "[1, 2]",
+                    "[\"a\", 1]",
+                    "[[\"a\"]]",
+                    "[true]",
+                    "{ a = 1 }",
+                ],
+                Kind::Int { .. } => &[
+                    "2.5",
+                    "4.5",
+                    "\"4\"",
+                    "true",
+                    "[4]",
+                    "{ a = 1 }",
+                    "abc",
+                    "nan",
+                    "inf",
+                    "1e400",
+                    "9223372036854775808",
+                    "",
+                ],
             };
+            // A choice's own names are not wrong (knee_sign takes 1 and -1).
+            let literals: Vec<&str> = literals
+                .iter()
+                .copied()
+                .filter(|lit| !matches!(f.kind, Kind::Choice(names) if names.contains(lit)))
+                .collect();
             let (section, leaf) = f.key.rsplit_once('.').unwrap();
-            // A text key takes any command-line literal as its text (a file name, a column):
-            // only a file can give it the wrong type.
-            let texts = matches!(
-                f.kind,
-                Kind::Text | Kind::OptText { .. } | Kind::Names { .. }
-            );
+            // A text key takes any command-line literal as its text (a file name, a column),
+            // and a list of names any literal that is not a TOML array (names separated by
+            // commas): there, only a file, `set_toml` or an array of non-texts give the wrong
+            // type.
+            let taken_as_text = |lit: &str| match f.kind {
+                Kind::Text | Kind::OptText { .. } => true,
+                Kind::Names { .. } => !lit.trim_start().starts_with('['),
+                _ => false,
+            };
             for lit in literals {
-                if !texts {
+                if !taken_as_text(lit) {
                     let mut p = Params::default();
                     let e = p.set(f.key, lit).expect_err(&format!("{} = {lit}", f.key));
                     assert_bad_value(&e, f.key, lit, &[&f.allowed(None)]);
@@ -2352,17 +3164,199 @@ mod properties {
                 let Ok(doc) = format!("v = {lit}").parse::<toml::Table>() else {
                     continue;
                 };
+                let expected = InputError::BadValue {
+                    field: f.key.into(),
+                    value: doc["v"].to_string(),
+                    allowed: f.allowed(None),
+                };
                 let e = toml_error(&format!("[{section}]\n{leaf} = {lit}\n"));
+                assert_eq!(e, expected, "{} = {lit} in a file", f.key);
+                let mut p = Params::default();
                 assert_eq!(
-                    e,
-                    InputError::BadValue {
-                        field: f.key.into(),
-                        value: doc["v"].to_string(),
-                        allowed: f.allowed(None),
-                    },
-                    "{} = {lit} in a file",
+                    p.set_toml(f.key, &doc["v"]),
+                    Err(expected),
+                    "set_toml {} = {lit}",
                     f.key
                 );
+                assert_eq!(p, Params::default(), "{} = {lit}", f.key);
+            }
+        }
+    }
+
+    /// Every integer key refuses integers outside its range — through `--set`, `set_toml`
+    /// and in a file, with OutOfRange naming the key, the value as typed and the range, by the
+    /// key's own check, `validate` and `Model::new` alike — and accepts every integer inside,
+    /// which then builds a model.
+    #[test]
+    fn integer_keys_follow_their_range() {
+        let ints: Vec<&Field> = SPEC
+            .iter()
+            .filter(|f| matches!(f.kind, Kind::Int { .. }))
+            .collect();
+        assert!(!ints.is_empty());
+        for f in ints {
+            let Kind::Int { min, max } = f.kind else {
+                unreachable!()
+            };
+            let (section, leaf) = f.key.rsplit_once('.').unwrap();
+            let outside = [
+                min.checked_sub(1),
+                max.checked_add(1),
+                min.checked_sub(100),
+                max.checked_add(1000),
+                Some(i64::MIN),
+                Some(i64::MAX),
+                Some(0).filter(|z| !(min..=max).contains(z)),
+                Some(-1).filter(|z| !(min..=max).contains(z)),
+            ];
+            for v in outside.into_iter().flatten() {
+                let mut p = Params::default();
+                p.set(f.key, &v.to_string()).unwrap();
+                assert_eq!(p.get(f.key), Ok(Value::Int(v)));
+                let e = p.validate().expect_err("out of range");
+                assert_out_of_range(&e, f.key, &v.to_string(), &[&f.allowed(None)]);
+                assert_eq!(f.check(&p), Err(e.clone()));
+                assert_eq!(Model::new(p).err(), Some(e.clone()));
+                assert_eq!(toml_error(&format!("[{section}]\n{leaf} = {v}\n")), e);
+                let mut q = Params::default();
+                q.set_toml(f.key, &toml::Value::Integer(v)).unwrap();
+                assert_eq!(q.validate(), Err(e.clone()));
+                assert_eq!(exit_code_of(e), 2);
+            }
+            let inside: Vec<i64> = if max - min <= 64 {
+                (min..=max).collect()
+            } else {
+                vec![
+                    min,
+                    min + 1,
+                    (min / 2).saturating_add(max / 2),
+                    max - 1,
+                    max,
+                ]
+            };
+            for v in inside {
+                let mut p = Params::default();
+                p.set(f.key, &v.to_string()).unwrap();
+                assert_eq!(p.get(f.key), Ok(Value::Int(v)));
+                assert_eq!(f.check(&p), Ok(()));
+                p.validate()
+                    .unwrap_or_else(|e| panic!("{} = {v} is inside: {e}", f.key));
+                let from_file =
+                    Params::from_toml_str(&format!("[{section}]\n{leaf} = {v}\n")).unwrap();
+                assert_eq!(from_file, p);
+                let mut q = Params::default();
+                q.set_toml(f.key, &toml::Value::Integer(v)).unwrap();
+                assert_eq!(q, p);
+                p.trajectory.dt_s = 0.01;
+                Model::new(p).unwrap_or_else(|e| panic!("{} = {v}: {e}", f.key));
+            }
+        }
+    }
+
+    /// `motion.knee_sign` is a choice whose names are integers: `1` and `-1` are accepted as
+    /// TOML integers and as strings (through `--set`, `set_toml` and in a file), read back as
+    /// the same choice, and other numbers are refused naming the key.
+    #[test]
+    fn knee_sign_takes_the_integers_1_and_minus_1() {
+        let f = field("motion.knee_sign").unwrap();
+        assert_eq!(f.allowed(None), "\"auto\" or \"1\" or \"-1\"");
+        for (lit, sign) in [
+            ("1", KneeSign::Positive),
+            ("+1", KneeSign::Positive),
+            ("-1", KneeSign::Negative),
+            ("\"1\"", KneeSign::Positive),
+            ("\"-1\"", KneeSign::Negative),
+            ("auto", KneeSign::Auto),
+            ("\"auto\"", KneeSign::Auto),
+        ] {
+            let p = params(&[("motion.knee_sign", lit)]);
+            assert_eq!(p.motion.knee_sign, sign, "{lit}");
+            p.validate().expect("valid");
+            let name = match sign {
+                KneeSign::Auto => "auto",
+                KneeSign::Positive => "1",
+                KneeSign::Negative => "-1",
+            };
+            assert_eq!(p.get("motion.knee_sign"), Ok(Value::Text(name.into())));
+            if lit != "auto" {
+                let from_file = Params::from_toml_str(&format!("[motion]\nknee_sign = {lit}\n"));
+                assert_eq!(from_file, Ok(p.clone()), "knee_sign = {lit} in a file");
+                let v: toml::Table = format!("v = {lit}").parse().unwrap();
+                let mut q = Params::default();
+                q.set_toml("knee_sign", &v["v"]).unwrap();
+                assert_eq!(q, p);
+            }
+            assert_eq!(Params::from_toml_str(&p.to_toml_string()), Ok(p.clone()));
+            assert_eq!(
+                Params::from_toml_str(&p.to_commented_toml(&|_| None)),
+                Ok(p.clone())
+            );
+        }
+        for lit in [
+            "0",
+            "2",
+            "-2",
+            "1.0",
+            "-1.0",
+            "1e0",
+            "\"+1\"",
+            "\"positive\"",
+            "[1]",
+        ] {
+            let mut p = Params::default();
+            let e = p.set("motion.knee_sign", lit).expect_err(lit);
+            assert_bad_value(&e, "motion.knee_sign", lit, &[&f.allowed(None)]);
+            let v: toml::Table = format!("v = {lit}").parse().unwrap();
+            let expected = InputError::BadValue {
+                field: "motion.knee_sign".into(),
+                value: v["v"].to_string(),
+                allowed: f.allowed(None),
+            };
+            assert_eq!(
+                toml_error(&format!("[motion]\nknee_sign = {lit}\n")),
+                expected
+            );
+            assert_eq!(p.set_toml("knee_sign", &v["v"]), Err(expected));
+            assert_eq!(p, Params::default());
+        }
+    }
+
+    /// Texts and lists of names must not be empty or blank: refused by `validate` naming the
+    /// key and showing the value as a file would write it. An empty list of names is allowed
+    /// (`[]`: the constant thigh angle) and differs from an absent one.
+    #[test]
+    fn empty_texts_and_names_are_named() {
+        for f in SPEC.iter().filter(|f| {
+            matches!(
+                f.kind,
+                Kind::Text | Kind::OptText { .. } | Kind::Names { .. }
+            )
+        }) {
+            let (section, leaf) = f.key.rsplit_once('.').unwrap();
+            let bad: &[(&str, &str)] = match f.kind {
+                Kind::Names { .. } => &[
+                    ("[\"\"]", "[\"\"]"),
+                    ("[\"hip_flexion_r\", \" \"]", "[\"hip_flexion_r\", \" \"]"),
+                ],
+                _ => &[("\"\"", "\"\""), ("\"  \"", "\"  \"")],
+            };
+            for (lit, shown) in bad {
+                let mut p = Params::default();
+                p.set(f.key, lit).unwrap();
+                let e = p.validate().expect_err("empty");
+                assert_bad_value(&e, f.key, shown, &[&f.allowed(None)]);
+                assert_eq!(Model::new(p).err(), Some(e.clone()));
+                assert_eq!(toml_error(&format!("[{section}]\n{leaf} = {lit}\n")), e);
+                assert_eq!(exit_code_of(e), 2);
+            }
+            if matches!(f.kind, Kind::Names { .. }) {
+                for lit in ["[]", ""] {
+                    let p = params(&[(f.key, lit)]);
+                    assert_eq!(p.get(f.key), Ok(Value::Names(vec![])), "{lit:?}");
+                    p.validate().expect("an empty list is allowed");
+                    assert_ne!(p, Params::default());
+                    assert_eq!(Params::from_toml_str(&p.to_toml_string()), Ok(p));
+                }
             }
         }
     }
@@ -2423,16 +3417,17 @@ fn plans() -> impl Strategy<Value = Plan> {
 }
 
 /// The parameters of a plan, drawn key by key in SPEC order so that every range is resolved
-/// against the keys drawn before it. dt follows from the duration and the sample count, and
-/// the contact step keeps the contact grid at most 1500 angles (the work of a case). None when
-/// a drawn key leaves a later key no value (θ_start = 160° leaves θ_end nothing above it).
+/// against the keys drawn before it. dt follows from the duration and the sample count, the
+/// contact step keeps the contact grid at most 1500 angles (the work of a case), and θ_align
+/// is mostly drawn on the trapezoid. None when a drawn key leaves a later key no value
+/// (θ_start = 160° leaves θ_end nothing above it).
 fn build(plan: &Plan) -> Result<Params, &'static str> {
     let mut p = Params::default();
     for (f, d) in SPEC.iter().zip(&plan.draws) {
         let change = d.change < plan.rate;
         match f.kind {
             Kind::Float { .. } | Kind::OptFloat { .. } => {
-                let (mut lo, hi) = resolved_range(f, &p);
+                let (mut lo, mut hi) = resolved_range(f, &p);
                 let current = p.get_f64(f.key).expect("a float key");
                 if f.key == "trajectory.dt_s" {
                     let duration = p.trajectory.duration_s();
@@ -2441,12 +3436,29 @@ fn build(plan: &Plan) -> Result<Params, &'static str> {
                     }
                     continue;
                 }
+                // The measured motion's window, filter and stance keys matter only with a
+                // motion file, which these sets lack (tests/motion.rs covers motion files); the
+                // thigh angle ψ is the trapezoid's too, and is drawn.
+                if f.key.starts_with("motion.") && f.key != "motion.thigh_angle_deg" {
+                    continue;
+                }
                 if f.key == "contact.step_deg" {
                     let span = p.contact.theta_max_deg - p.contact.theta_min_deg;
                     let fine = span / 1500.0;
                     if let Some(e) = lo.as_mut().filter(|e| e.value < fine) {
                         e.value = fine;
                     }
+                }
+                // θ_align: mostly on the trapezoid, as the model requires; one draw in six
+                // anywhere in its own range, which the model refuses outside the trapezoid.
+                if f.key == "exo.theta_align_deg" && d.mode < 5 {
+                    let end = |value| End {
+                        value,
+                        incl: true,
+                        key: None,
+                    };
+                    lo = Some(end(p.trajectory.theta_start_deg));
+                    hi = Some(end(p.trajectory.theta_end_deg));
                 }
                 if !change && current.is_none_or(|x| admits(lo, hi, x)) {
                     continue;
@@ -2518,6 +3530,11 @@ fn check_rejection(p: &Params, e: &InputError) -> Result<(), TestCaseError> {
     let bjk_align = eq8_r_align_m(p);
     let pj_r = p.knee.r_pj_mm.map(|r| r * 1e-3);
     let t = &p.trajectory;
+    // L₂ of each knee where it follows from Eq. 8 or r_pj (None: Model 3's derived r).
+    let bjk_l2 = eq8.then(|| link_lengths(p, bjk_align).1);
+    let pj_l2 = pj_r
+        .or(eq8.then_some(bjk_align))
+        .map(|r| link_lengths(p, r).1);
     match e {
         InputError::Unreachable {
             posture,
@@ -2527,9 +3544,7 @@ fn check_rejection(p: &Params, e: &InputError) -> Result<(), TestCaseError> {
             min_m,
             max_m,
         } => {
-            let l1 = (nalgebra::Vector2::new(p.exo.knee_offset_x_m, p.exo.knee_offset_y_m)
-                - nalgebra::Vector2::new(p.exo.anchor_x_m, p.exo.anchor_y_m))
-            .norm();
+            let (l1, _) = link_lengths(p, bjk_align);
             prop_assert!(
                 (*l1_m - l1).abs() < 1e-15,
                 "L1 {} vs |K_fit − A| {}",
@@ -2550,25 +3565,40 @@ fn check_rejection(p: &Params, e: &InputError) -> Result<(), TestCaseError> {
                     .unwrap();
                 let theta = trapezoid_theta(t, ti);
                 let (r, l2) = match (knee.as_str(), pj_r) {
-                    ("PJ", Some(r)) => (Some(r), Some(r)),
-                    ("PJ", None) if eq8 => (Some(bjk_align), Some(bjk_align)),
-                    ("BJK", _) if eq8 => {
-                        (Some(eq8_mm(&p.knee.eq8_mm, theta) * 1e-3), Some(bjk_align))
-                    }
+                    ("PJ", Some(r)) => (Some(r), pj_l2),
+                    ("PJ", None) if eq8 => (Some(bjk_align), pj_l2),
+                    ("BJK", _) if eq8 => (Some(eq8_mm(&p.knee.eq8_mm, theta) * 1e-3), bjk_l2),
                     _ => (None, None),
                 };
                 if let (Some(r), Some(l2)) = (r, l2) {
                     let tol = 1e-9 * (1.0 + r.abs() + l2.abs());
                     prop_assert!((l2 - l2_m).abs() < tol, "L2 {} vs {}", l2, l2_m);
-                    let ao = ao_distance(*l1_m, r, theta);
-                    prop_assert!((ao - ao_m).abs() < tol, "|AO| {} vs {}: {}", ao, ao_m, e);
+                    let ab = ab_distance(p, r, theta);
+                    prop_assert!((ab - ao_m).abs() < tol, "|AB| {} vs {}: {}", ab, ao_m, e);
                 }
             }
         }
+        // The lower link must reach B_fit from K_fit: L₂ = |B_fit − K_fit| > L for some knee.
         InputError::OutOfRange { field, .. } if field == "exo.lower_link_length_m" => {
             let lower = p.exo.lower_link_length_m;
-            let pj_too_far = pj_r.is_some_and(|r| r > lower);
-            prop_assert!(!eq8 || bjk_align > lower || pj_too_far, "{}", e);
+            let too_far = |l2: Option<f64>| l2.is_some_and(|l2| l2 > lower);
+            prop_assert!(!eq8 || too_far(bjk_l2) || too_far(pj_l2), "{}", e);
+        }
+        // The upper link from A to K_fit shorter than 1 mm.
+        InputError::Limit { keys, .. } if keys[0] == "exo.anchor_x_m" => {
+            let (l1, _) = link_lengths(p, bjk_align);
+            prop_assert!(l1 < 1e-3, "L1 = {}: {}", l1, e);
+        }
+        // θ_align outside the trapezoid.
+        InputError::OutOfRange { field, value, .. } if field == "exo.theta_align_deg" => {
+            let align = p.exo.theta_align_deg;
+            prop_assert_eq!(value.parse::<f64>().ok(), align, "{}", e);
+            let align = align.expect("set");
+            prop_assert!(
+                align < t.theta_start_deg || align > t.theta_end_deg,
+                "{}",
+                e
+            );
         }
         InputError::OutOfRange { field, value, .. } if field == "knee.eq8_mm" => {
             prop_assert!(eq8, "{}", e);
