@@ -352,7 +352,9 @@ fn check_theta_align(
     condyle: &ContactModel,
     theta_align: f64,
 ) -> Result<(), InputError> {
-    let deg = theta_align.to_degrees();
+    // The value as the user gave it: degrees through radians and back are not always the same
+    // float (-30 comes back as -29.999999999999996).
+    let deg = p.exo.theta_align_deg.unwrap_or(theta_align.to_degrees());
     match motion {
         MotionSource::Trapezoid(t) => {
             let ok = theta_align >= t.theta_start - 1e-12 && theta_align <= t.theta_end + 1e-12;
@@ -576,8 +578,8 @@ impl Model {
                     value: fmt_num(lower),
                     allowed: format!(
                         ">= |K_fit B_fit| = L2 = {:.6} m (the {} knee at theta_align, set by \
-                         {source} with exo.knee_offset_* and exo.calf_pin_*): the lower link must \
-                         reach B",
+                         {source} with exo.knee_offset_x_m, exo.knee_offset_y_m, exo.calf_pin_u_m \
+                         and exo.calf_pin_w_m): the lower link must reach B",
                         dyad.l2,
                         case.label()
                     ),
