@@ -52,8 +52,9 @@ pub enum InputError {
     #[error(
         "the exoskeleton cannot reach the calf pin B at {posture}: |AB| = {ao_m:.6} m but the links \
          (L1 = {l1_m:.6} m, L2 = {l2_m:.6} m) reach only {min_m:.6} to {max_m:.6} m; change \
-         exo.anchor_x_m, exo.anchor_y_m, exo.knee_offset_*, exo.calf_pin_*, exo.theta_align_deg \
-         or the knee's r(θ) (knee.eq8_mm, knee.r_source)"
+         exo.anchor_x_m, exo.anchor_y_m, exo.knee_offset_x_m, exo.knee_offset_y_m, \
+         exo.calf_pin_u_m, exo.calf_pin_w_m, exo.theta_align_deg or the knee's r(θ) \
+         (knee.eq8_mm, knee.r_source)"
     )]
     Unreachable {
         posture: String,

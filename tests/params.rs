@@ -3992,15 +3992,12 @@ mod issue {
         assert!(s.cases.bjk.peak_abs_f_r_exo > s.cases.bjk.peak_abs_f_r_no_exo);
     }
 
-    /// KNOWN BUG (not fixed here: the cause is in `src/run`): a Model 3 geometry and sliding law
-    /// inside every range validate, the contact scenario and the flexion without the condyle
-    /// run, but the flexion with the condyle (what `flexion.rrd` records) fails at θ = −4.26°:
-    /// validation integrates Model 3 outwards from θ = 0 to each end angle, while the run's
-    /// condyle track steps forwards from θ_start through θ = 0, where κ_A + λκ_B is nearly 0
-    /// (a flat femur, a small circular tibia, λ just below 0). Random sets hit this for about
-    /// 0.3 % of valid Model 3 geometries. Run with `--ignored`.
+    /// A Model 3 geometry and sliding law inside every range (a flat femur, a small circular
+    /// tibia, λ just below 0, κ_A + λκ_B nearly 0 near θ = 0): validation integrates Model 3
+    /// outwards from θ = 0, so the run's condyle track must too (it once stepped from θ_start
+    /// through θ = 0 and stalled at −4.26°; random sets hit that for about 0.3 % of valid Model 3
+    /// geometries).
     #[test]
-    #[ignore = "known bug: the condyle run fails after validation (see the report)"]
     fn condyle_run_after_validation() {
         let p = params(&[
             ("contact.model3.femur_major_mm", "60"),
