@@ -2,8 +2,34 @@
 
 use crate::error::RunError;
 use crate::knee::KneeCase;
-use crate::run::{Exporter, QUANTITIES};
+use crate::run::{Exporter, FlexionSummary, QUANTITIES};
 use crate::sweep::PointResult;
+
+/// The columns of the sweep table: `run`, the varied keys, then every summary quantity per
+/// knee (`bjk_peak_abs_f_r_exo`, ...).
+pub fn columns(keys: &[&str]) -> Vec<String> {
+    let mut cols: Vec<String> = vec!["run".into()];
+    cols.extend(keys.iter().map(|k| (*k).to_owned()));
+    for c in KneeCase::ALL {
+        cols.extend(QUANTITIES.iter().map(|q| format!("{}_{}", c.key(), q.name)));
+    }
+    cols
+}
+
+/// The units of [`quantity_values`], in the same order.
+pub fn quantity_units() -> impl Iterator<Item = &'static str> {
+    KneeCase::ALL
+        .into_iter()
+        .flat_map(|_| QUANTITIES.iter().map(|q| q.unit))
+}
+
+/// One run's summary quantities in the order of [`columns`] after `run` and the varied keys
+/// (None: undefined for this run, an empty field in the CSV).
+pub fn quantity_values(s: &FlexionSummary) -> impl Iterator<Item = Option<f64>> + '_ {
+    s.cases
+        .iter()
+        .flat_map(|(_, c)| QUANTITIES.iter().map(move |q| (q.get)(c)))
+}
 
 /// The sweep table: `run`, the varied keys, then every summary quantity per knee
 /// (`bjk_peak_abs_f_r_exo`, ...); empty fields where a quantity is undefined.
@@ -17,12 +43,7 @@ impl SweepCsv {
     pub fn new(keys: &[&str], header: bool) -> Self {
         let mut text = String::new();
         if header {
-            let mut cols: Vec<String> = vec!["run".into()];
-            cols.extend(keys.iter().map(|k| (*k).to_owned()));
-            for c in KneeCase::ALL {
-                cols.extend(QUANTITIES.iter().map(|q| format!("{}_{}", c.key(), q.name)));
-            }
-            text.push_str(&cols.join(","));
+            text.push_str(&columns(keys).join(","));
             text.push('\n');
         }
         Self { text }
@@ -33,13 +54,9 @@ impl Exporter<PointResult> for SweepCsv {
     fn export(&mut self, r: &PointResult) -> Result<(), RunError> {
         let mut cols = vec![r.point.index.to_string()];
         cols.extend(r.point.assignments.iter().map(|(_, v)| format!("{v}")));
-        for (_, s) in r.summary.cases.iter() {
-            cols.extend(
-                QUANTITIES
-                    .iter()
-                    .map(|q| (q.get)(s).map_or(String::new(), |x| format!("{x}"))),
-            );
-        }
+        cols.extend(
+            quantity_values(&r.summary).map(|v| v.map_or(String::new(), |x| format!("{x}"))),
+        );
         self.text.push_str(&cols.join(","));
         self.text.push('\n');
         Ok(())

@@ -1,15 +1,18 @@
 //! The per-sample scalar series of a flexion run, from one table: entity path (the recordings'
 //! and the Python package's key), display name and appearance, unit, the plot it belongs to, and
-//! how to read it from a [`FlexionSample`]. The recordings log them, the Python package returns
-//! them as arrays; neither lists a path of its own.
+//! how to read it from a [`FlexionSample`]; and the same for `contact.rrd`'s series of the
+//! contact scenario ([`CONTACT_SERIES`], [`CONTACT_EXTRA_SERIES`]). The recordings log them, the
+//! Python package returns them as arrays; neither lists a path of its own.
 
+use crate::contact::{ContactSample, PaperModel};
 use crate::knee::KneeCase;
-use crate::model::Model;
+use crate::model::{ContactResults, ContactScenario, Model};
 use crate::run::FlexionSample;
 use crate::style::{self, Rgb};
 
-/// How a series reads its value from a sample (None: missing there).
-pub type Getter = Box<dyn Fn(&FlexionSample) -> Option<f64>>;
+/// How a series reads its value from a sample (None: missing there). `Send + Sync`, so that a
+/// table can be used on any thread (the Python package runs with the interpreter released).
+pub type Getter = Box<dyn Fn(&FlexionSample) -> Option<f64> + Send + Sync>;
 
 /// The plot a series is shown in: the blueprint builds every time-series view from the series
 /// tagged with its plot.
@@ -52,7 +55,7 @@ pub fn series(
     Look(name, colour, width): Look,
     unit: &'static str,
     plot: Plot,
-    get: impl Fn(&FlexionSample) -> Option<f64> + 'static,
+    get: impl Fn(&FlexionSample) -> Option<f64> + Send + Sync + 'static,
 ) -> Series {
     Series {
         path,
@@ -229,4 +232,180 @@ pub fn paper_series() -> Vec<Series> {
         |s| s.condyle.map(|c| c.v_slide(s.motion.omega)),
     ));
     v
+}
+
+/// Which colour a contact series takes: its model's, or (for Model 3, Fig. 4) rolling or
+/// sliding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tint {
+    Model,
+    Roll,
+    Slide,
+}
+
+/// The values of one contact series of one model (None: undefined at that angle): results,
+/// model, angle index, ω [rad/s].
+pub type ContactGet = fn(&ContactResults, PaperModel, usize, f64) -> Option<f64>;
+
+/// A series of `contact.rrd` that every model has, at `series/model<N>/<name>`
+/// ([`contact_series_path`]).
+pub struct ContactSeries {
+    pub name: &'static str,
+    pub unit: &'static str,
+    /// Display name after "Model N ".
+    pub display: &'static str,
+    pub tint: Tint,
+    pub get: ContactGet,
+}
+
+impl ContactSeries {
+    /// The display name of this series for model `m` ("Model 3 v_roll").
+    pub fn label(&self, m: PaperModel) -> String {
+        format!("Model {} {}", m.number(), self.display)
+    }
+
+    /// The colour of this series for model `m`.
+    pub fn colour(&self, m: PaperModel) -> Rgb {
+        match (m, self.tint) {
+            (PaperModel::Model3, Tint::Roll) => style::ROLL,
+            (PaperModel::Model3, Tint::Slide) => style::SLIDE,
+            _ => style::model_colour(m),
+        }
+    }
+}
+
+fn contact_sample(r: &ContactResults, m: PaperModel, i: usize) -> &ContactSample {
+    &r.samples[m.index()][i]
+}
+
+/// The per-model series of the contact scenario, in logging order.
+pub const CONTACT_SERIES: [ContactSeries; 9] = [
+    ContactSeries {
+        name: "contact_x",
+        unit: "mm",
+        display: "contact x",
+        tint: Tint::Model,
+        get: |r, m, i, _| Some(contact_sample(r, m, i).contact.x),
+    },
+    ContactSeries {
+        name: "s_roll",
+        unit: "mm",
+        display: "s_roll",
+        tint: Tint::Roll,
+        get: |r, m, i, _| Some(contact_sample(r, m, i).s_roll()),
+    },
+    ContactSeries {
+        name: "s_slide",
+        unit: "mm",
+        display: "s_slide",
+        tint: Tint::Slide,
+        get: |r, m, i, _| Some(contact_sample(r, m, i).s_slide()),
+    },
+    ContactSeries {
+        name: "v_roll",
+        unit: "mm/s",
+        display: "v_roll",
+        tint: Tint::Roll,
+        get: |r, m, i, w| Some(contact_sample(r, m, i).v_roll(w)),
+    },
+    ContactSeries {
+        name: "v_slide",
+        unit: "mm/s",
+        display: "v_slide",
+        tint: Tint::Slide,
+        get: |r, m, i, w| Some(contact_sample(r, m, i).v_slide(w)),
+    },
+    ContactSeries {
+        name: "roll_slide_ratio",
+        unit: "1",
+        display: "v_roll/v_slide",
+        tint: Tint::Model,
+        get: |r, m, i, _| r.ratios[m.index()][i],
+    },
+    ContactSeries {
+        name: "rho_a",
+        unit: "mm",
+        display: "ρ_A",
+        tint: Tint::Model,
+        get: |r, m, i, _| Some(contact_sample(r, m, i).rho_femur),
+    },
+    ContactSeries {
+        name: "s_roll_norm",
+        unit: "1",
+        display: "s_roll/r_maj",
+        tint: Tint::Roll,
+        get: |r, m, i, _| Some(contact_sample(r, m, i).s_roll_normalised()),
+    },
+    ContactSeries {
+        name: "s_slide_norm",
+        unit: "1",
+        display: "s_slide/r_maj",
+        tint: Tint::Slide,
+        get: |r, m, i, _| Some(contact_sample(r, m, i).s_slide_normalised()),
+    },
+];
+
+/// `series/model<N>/<name>`: a per-model series of the contact scenario.
+pub fn contact_series_path(m: PaperModel, name: &str) -> String {
+    format!("series/model{}/{name}", m.number())
+}
+
+/// A series of the contact scenario computed beside the models.
+pub struct ContactExtraSeries {
+    pub path: &'static str,
+    /// The Model whose series it is shown beside (None: all of them).
+    pub model: Option<PaperModel>,
+    pub display: &'static str,
+    pub colour: Rgb,
+    pub width: f32,
+    pub unit: &'static str,
+    pub values: fn(&ContactResults) -> Vec<f64>,
+}
+
+/// The series computed beside the models: the Eq. 7 fits beside Model 3 and r(θ).
+pub const CONTACT_EXTRA_SERIES: [ContactExtraSeries; 4] = [
+    ContactExtraSeries {
+        path: "series/model3/s_roll_eq7",
+        model: Some(PaperModel::Model3),
+        display: "Eq. 7a s_roll",
+        colour: style::ROLL,
+        width: 1.0,
+        unit: "mm",
+        values: |r| r.eq7_mm.iter().map(|f| f.0).collect(),
+    },
+    ContactExtraSeries {
+        path: "series/model3/s_slide_eq7",
+        model: Some(PaperModel::Model3),
+        display: "Eq. 7b s_slide",
+        colour: style::SLIDE,
+        width: 1.0,
+        unit: "mm",
+        values: |r| r.eq7_mm.iter().map(|f| f.1).collect(),
+    },
+    ContactExtraSeries {
+        path: "series/r/derived",
+        model: None,
+        display: "r derived from Model 3",
+        colour: style::R_DERIVED,
+        width: 2.5,
+        unit: "mm",
+        values: |r| r.derived_r_mm.clone(),
+    },
+    ContactExtraSeries {
+        path: "series/r/eq8",
+        model: None,
+        display: "r Eq. 8",
+        colour: style::TRAJECTORY,
+        width: 1.5,
+        unit: "mm",
+        values: |r| r.eq8_mm.clone(),
+    },
+];
+
+/// The contact scenario's samples as (time [s], θ [rad]): θ runs from θ_min at constant ω, so
+/// t = (θ − θ_min)/ω (the `time` timeline of `contact.rrd`).
+pub fn contact_timeline(sc: &ContactScenario) -> impl Iterator<Item = (f64, f64)> + '_ {
+    sc.thetas
+        .iter()
+        .map(|th| ((th - sc.thetas[0]) / sc.omega, *th))
 }

@@ -4,153 +4,17 @@ use super::blueprint::{self as bp, Node};
 use super::entities::{CondylePart, PARAMETERS, SchemaEntry, condyle_path, condyle_schema, entry};
 use super::flexion::{log_condyle_rows, log_condyle_static};
 use super::{Out, Timelines, colour, robust_range, send_rows, style_series};
-use crate::contact::{ContactSample, PaperModel};
+use crate::contact::PaperModel;
 use crate::model::{ContactResults, Model};
-use crate::style::{self, Rgb};
-
-/// Which colour a series takes: its model's, or (for Model 3, Fig. 4) rolling or sliding.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Tint {
-    Model,
-    Roll,
-    Slide,
-}
-
-/// The values of one series of one model (None: undefined at that angle).
-type Get = fn(&ContactResults, PaperModel, usize, f64) -> Option<f64>;
-
-/// One series per model: name, unit, display suffix, tint, accessor (results, model, angle
-/// index, ω in rad/s).
-struct ModelSeries {
-    name: &'static str,
-    unit: &'static str,
-    display: &'static str,
-    tint: Tint,
-    get: Get,
-}
-
-const MODEL_SERIES: [ModelSeries; 9] = [
-    ModelSeries {
-        name: "contact_x",
-        unit: "mm",
-        display: "contact x",
-        tint: Tint::Model,
-        get: |r, m, i, _| Some(sample(r, m, i).contact.x),
-    },
-    ModelSeries {
-        name: "s_roll",
-        unit: "mm",
-        display: "s_roll",
-        tint: Tint::Roll,
-        get: |r, m, i, _| Some(sample(r, m, i).s_roll()),
-    },
-    ModelSeries {
-        name: "s_slide",
-        unit: "mm",
-        display: "s_slide",
-        tint: Tint::Slide,
-        get: |r, m, i, _| Some(sample(r, m, i).s_slide()),
-    },
-    ModelSeries {
-        name: "v_roll",
-        unit: "mm/s",
-        display: "v_roll",
-        tint: Tint::Roll,
-        get: |r, m, i, w| Some(sample(r, m, i).v_roll(w)),
-    },
-    ModelSeries {
-        name: "v_slide",
-        unit: "mm/s",
-        display: "v_slide",
-        tint: Tint::Slide,
-        get: |r, m, i, w| Some(sample(r, m, i).v_slide(w)),
-    },
-    ModelSeries {
-        name: "roll_slide_ratio",
-        unit: "1",
-        display: "v_roll/v_slide",
-        tint: Tint::Model,
-        get: |r, m, i, _| r.ratios[m.index()][i],
-    },
-    ModelSeries {
-        name: "rho_a",
-        unit: "mm",
-        display: "ρ_A",
-        tint: Tint::Model,
-        get: |r, m, i, _| Some(sample(r, m, i).rho_femur),
-    },
-    ModelSeries {
-        name: "s_roll_norm",
-        unit: "1",
-        display: "s_roll/r_maj",
-        tint: Tint::Roll,
-        get: |r, m, i, _| Some(sample(r, m, i).s_roll_normalised()),
-    },
-    ModelSeries {
-        name: "s_slide_norm",
-        unit: "1",
-        display: "s_slide/r_maj",
-        tint: Tint::Slide,
-        get: |r, m, i, _| Some(sample(r, m, i).s_slide_normalised()),
-    },
-];
-
-fn sample(r: &ContactResults, m: PaperModel, i: usize) -> &ContactSample {
-    &r.samples[m.index()][i]
-}
-
-/// The series computed beside the models: path, display name, colour, width, unit, values.
-type Extra = (
-    &'static str,
-    &'static str,
-    Rgb,
-    f32,
-    &'static str,
-    fn(&ContactResults) -> Vec<f64>,
-);
-
-const EXTRA_SERIES: [Extra; 4] = [
-    (
-        "series/model3/s_roll_eq7",
-        "Eq. 7a s_roll",
-        style::ROLL,
-        1.0,
-        "mm",
-        |r| r.eq7_mm.iter().map(|f| f.0).collect(),
-    ),
-    (
-        "series/model3/s_slide_eq7",
-        "Eq. 7b s_slide",
-        style::SLIDE,
-        1.0,
-        "mm",
-        |r| r.eq7_mm.iter().map(|f| f.1).collect(),
-    ),
-    (
-        "series/r/derived",
-        "r derived from Model 3",
-        style::R_DERIVED,
-        2.5,
-        "mm",
-        |r| r.derived_r_mm.clone(),
-    ),
-    (
-        "series/r/eq8",
-        "r Eq. 8",
-        style::TRAJECTORY,
-        1.5,
-        "mm",
-        |r| r.eq8_mm.clone(),
-    ),
-];
+use crate::series::{
+    CONTACT_EXTRA_SERIES as EXTRA_SERIES, CONTACT_SERIES as MODEL_SERIES,
+    contact_series_path as series_path, contact_timeline,
+};
+use crate::style;
 
 /// Root of one model's scene.
 fn scene_root(m: PaperModel) -> String {
     format!("contact/model{}", m.number())
-}
-
-fn series_path(m: PaperModel, name: &str) -> String {
-    format!("series/model{}/{name}", m.number())
 }
 
 /// The file's entities.
@@ -162,8 +26,8 @@ pub fn schema() -> Vec<SchemaEntry> {
             v.push(entry(series_path(m, s.name), "Scalars", s.unit));
         }
     }
-    for (path, _, _, _, unit, _) in EXTRA_SERIES {
-        v.push(entry(path, "Scalars", unit));
+    for x in &EXTRA_SERIES {
+        v.push(entry(x.path, "Scalars", x.unit));
     }
     v.push(entry(PARAMETERS, "TextDocument", "TOML"));
     v
@@ -215,18 +79,7 @@ fn log_model(
         let values: Vec<Option<f64>> = (0..samples.len())
             .map(|i| (s.get)(res, m, i, omega))
             .collect();
-        let c = match (m, s.tint) {
-            (PaperModel::Model3, Tint::Roll) => style::ROLL,
-            (PaperModel::Model3, Tint::Slide) => style::SLIDE,
-            _ => model_colour,
-        };
-        style_series(
-            rec,
-            &path,
-            &format!("Model {} {}", m.number(), s.display),
-            c,
-            2.0,
-        )?;
+        style_series(rec, &path, &s.label(m), s.colour(m), 2.0)?;
         out.series(&path, tl, &values)?;
     }
     Ok(())
@@ -241,18 +94,14 @@ pub fn write(out: &Out, model: &Model, res: &ContactResults) -> anyhow::Result<(
         "contact.rrd, contact kinematics of Models 1-3 (Sec. 3.1)",
     )?;
     let sc = &model.contact;
-    let tl = Timelines::from_samples(
-        sc.thetas
-            .iter()
-            .map(|th| ((th - sc.thetas[0]) / sc.omega, *th)),
-    );
+    let tl = Timelines::from_samples(contact_timeline(sc));
     for m in PaperModel::ALL {
         log_model(out, model, res, m, &tl, sc.omega)?;
     }
-    for (path, name, c, width, _, values) in EXTRA_SERIES {
-        style_series(rec, path, name, c, width)?;
-        let v: Vec<Option<f64>> = values(res).into_iter().map(Some).collect();
-        out.series(path, &tl, &v)?;
+    for x in &EXTRA_SERIES {
+        style_series(rec, x.path, x.display, x.colour, x.width)?;
+        let v: Vec<Option<f64>> = (x.values)(res).into_iter().map(Some).collect();
+        out.series(x.path, &tl, &v)?;
     }
     let mut ratios: Vec<f64> = res.ratios.iter().flatten().flatten().copied().collect();
     bp::send(
@@ -293,7 +142,7 @@ fn layout(model: &Model, ratio_range: [f64; 2]) -> Node {
         let refs: Vec<&str> = paths.iter().map(String::as_str).collect();
         bp::time_series(title, &refs)
     };
-    let extra = |i: usize| EXTRA_SERIES[i].0.to_owned();
+    let extra = |i: usize| EXTRA_SERIES[i].path.to_owned();
     bp::vertical(vec![
         bp::horizontal(PaperModel::ALL.map(scene).into()),
         bp::tabs(vec![
