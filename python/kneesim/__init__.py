@@ -1,0 +1,66 @@
+"""kneesim: the knee during flexion after Lee & Guo (J. Biomech. 2010), from Python.
+
+The physics of the ``kneesim`` command line (Rust), with results as NumPy arrays:
+
+>>> import kneesim
+>>> p = kneesim.Params()                       # MODEL.md's defaults
+>>> p.set("exo.eta_kg_per_m", 1.0)             # the command line's keys, checks and messages
+>>> res = kneesim.flexion(p)                   # every series of flexion.rrd, keyed by entity path
+>>> res["forces/f_r/bjk/exo"], res.units["forces/f_r/bjk/exo"]   # NaN where singular; "N"
+>>> kneesim.contact(p, model=3)["series/model3/v_slide"]         # contact kinematics [mm/s]
+>>> kneesim.summary(p)["flexion"]["bjk"]["peak_abs_f_r_exo"]     # what `kneesim summary` prints
+>>> kneesim.sweep(p, vary={"eta": "0:2:0.1"})                    # the columns of `kneesim sweep`
+>>> kneesim.motion("walk.mot", knee_column="knee_angle_r", cutoff_hz=6.0)  # a measured motion
+
+Every run releases the interpreter (the GIL) while the physics runs, so threads run in
+parallel; Ctrl-C raises ``KeyboardInterrupt`` between chunks of a run. Invalid input raises a
+:class:`ParameterError` (a ``ValueError``) whose message is the command line's.
+"""
+
+from __future__ import annotations
+
+from . import errors
+from ._kneesim import Params, __version__, contact, flexion, motion, summary, sweep
+from .errors import (
+    ArgumentError,
+    BadValueError,
+    GeometryError,
+    LimitError,
+    MotionFileError,
+    NotNumericError,
+    OutOfRangeError,
+    OutputDirError,
+    ParameterError,
+    ParamsFileError,
+    RenamedKeyError,
+    TomlError,
+    TooLargeError,
+    UnknownKeyError,
+)
+from .results import Results
+
+__all__ = [
+    "Params",
+    "Results",
+    "flexion",
+    "motion",
+    "contact",
+    "summary",
+    "sweep",
+    "errors",
+    "ParameterError",
+    "UnknownKeyError",
+    "RenamedKeyError",
+    "BadValueError",
+    "OutOfRangeError",
+    "NotNumericError",
+    "LimitError",
+    "TooLargeError",
+    "GeometryError",
+    "MotionFileError",
+    "ParamsFileError",
+    "TomlError",
+    "ArgumentError",
+    "OutputDirError",
+    "__version__",
+]

@@ -1,0 +1,162 @@
+"""The exceptions of kneesim: invalid input, raised with the command line's messages.
+
+Every error the user can fix in the input is a :class:`ParameterError` (a ``ValueError``);
+``str(e)`` is exactly what ``kneesim`` prints on the command line. Each carries
+
+- ``key``: the parameter the error names (``"exo.eta_kg_per_m"``), or None;
+- ``keys``: every key it names (a limit over several keys names them all);
+- ``kind``: the name of the Rust error variant (``"OutOfRange"``, ``"MissingColumn"``, ...);
+- ``value`` and ``allowed`` where they apply (the offending value as text, what is allowed),
+
+and the fields of its class below. A run interrupted with Ctrl-C raises ``KeyboardInterrupt``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional, Sequence, Tuple
+
+__all__ = [
+    "ParameterError",
+    "UnknownKeyError",
+    "RenamedKeyError",
+    "BadValueError",
+    "OutOfRangeError",
+    "NotNumericError",
+    "LimitError",
+    "TooLargeError",
+    "GeometryError",
+    "MotionFileError",
+    "ParamsFileError",
+    "TomlError",
+    "ArgumentError",
+    "OutputDirError",
+]
+
+
+def _rebuild(cls: type, message: str, fields: dict) -> "ParameterError":
+    return cls(message, **fields)
+
+
+class ParameterError(ValueError):
+    """Invalid input: a parameter, a parameter file, a motion file or an argument."""
+
+    key: Optional[str]
+    keys: Tuple[str, ...]
+    kind: Optional[str]
+    value: Optional[str]
+    allowed: Optional[str]
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        keys: Sequence[str] = (),
+        kind: Optional[str] = None,
+        value: Optional[str] = None,
+        allowed: Optional[str] = None,
+        **fields: Any,
+    ) -> None:
+        super().__init__(message)
+        self.message = message
+        self.keys = tuple(keys)
+        self.key = self.keys[0] if self.keys else None
+        self.kind = kind
+        self.value = value
+        self.allowed = allowed
+        for name, v in fields.items():
+            setattr(self, name, v)
+        self._fields = dict(keys=self.keys, kind=kind, value=value, allowed=allowed, **fields)
+
+    def __str__(self) -> str:
+        return self.message
+
+    def __reduce__(self):
+        return (_rebuild, (type(self), self.message, self._fields))
+
+
+class UnknownKeyError(ParameterError):
+    """A key that does not exist; ``suggestion`` is the nearest valid key (or None)."""
+
+    suggestion: Optional[str]
+
+
+class RenamedKeyError(ParameterError):
+    """A key that was replaced; ``instead`` says what to set."""
+
+    instead: str
+
+
+class BadValueError(ParameterError):
+    """A value of the wrong type for its key (a string for a number, a bad choice, ...)."""
+
+
+class OutOfRangeError(ParameterError):
+    """A value outside its key's allowed range (``allowed`` says which)."""
+
+
+class NotNumericError(ParameterError):
+    """A key that is not a number where a number is needed (a sweep axis)."""
+
+
+class LimitError(ParameterError):
+    """A limit that follows from several keys together; ``keys`` names all of them."""
+
+
+class TooLargeError(LimitError):
+    """A run whose output would exceed ``recording.max_output_mib``."""
+
+    dt_s: float
+    samples: int
+    need_mib: float
+    limit_mib: float
+    min_dt_s: Optional[float]
+
+
+class GeometryError(ParameterError):
+    """A posture the exoskeleton cannot reach (the links are too short or too long).
+
+    ``posture`` says where; ``ao_m`` is |AB|, ``l1_m`` and ``l2_m`` the links, ``min_m`` to
+    ``max_m`` what they reach [m].
+    """
+
+    posture: str
+    ao_m: float
+    l1_m: float
+    l2_m: float
+    min_m: float
+    max_m: float
+
+
+class MotionFileError(ParameterError):
+    """A motion or ground reaction file that cannot be used; the message names the file, the
+    line and the column; ``kind`` is the problem (``"MissingColumn"``, ``"NotANumber"``, ...)."""
+
+
+class ParamsFileError(ParameterError):
+    """A parameter file that cannot be read (``path``, ``reason``)."""
+
+    path: str
+    reason: str
+
+
+class TomlError(ParameterError):
+    """Parameter text that is not valid TOML (``file``: the file, or None for a string)."""
+
+    file: Optional[str]
+    reason: str
+
+
+class ArgumentError(ParameterError):
+    """An invalid argument (``argument``: ``"vary"`` or ``"shard"``, as the command line's
+    ``--vary`` and ``--shard``; a sweep point whose parameters fail names the point in
+    ``value`` and the failure in ``reason``)."""
+
+    argument: str
+    reason: str
+
+
+class OutputDirError(ParameterError):
+    """An output directory that is not writable (``path``, ``reason``)."""
+
+    path: str
+    reason: str

@@ -1,0 +1,376 @@
+//! The runs: a flexion (the trapezoid or a measured motion), the contact scenario and sweeps,
+//! returned as `kneesim.Results` (a dict of NumPy arrays with units, names and colours).
+//!
+//! Every key of a returned array comes from the core: the flexion's series table
+//! ([`flexion_series`]), the contact scenario's ([`CONTACT_SERIES`], [`CONTACT_EXTRA_SERIES`])
+//! and the sweep table's columns ([`kneesim::csv::columns`]). The only names written here are
+//! the sample coordinates `time` (and `theta` for the contact scenario), the recordings'
+//! timelines.
+
+use std::path::PathBuf;
+
+use kneesim::contact::PaperModel;
+use kneesim::error::RunError;
+use kneesim::model::Model;
+use kneesim::params::field;
+use kneesim::run::{CHUNK, Exporter, FlexionRun, FlexionSample, RunOptions};
+use kneesim::series::{
+    CONTACT_EXTRA_SERIES, CONTACT_SERIES, Series, contact_series_path, contact_timeline,
+    flexion_series,
+};
+use kneesim::style::Rgb;
+use kneesim::sweep::{self as core_sweep, PointResult};
+use numpy::PyArray1;
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+use crate::convert::{PyParams, set_value};
+use crate::errors::OrRaise;
+
+/// Sweep points run between two checks for Ctrl-C.
+const SWEEP_BATCH: usize = 256;
+
+/// The values of one returned array.
+pub enum Values {
+    F64(Vec<f64>),
+    I64(Vec<i64>),
+}
+
+/// One returned array with its unit, display name and style.
+pub struct Column {
+    pub key: String,
+    pub unit: String,
+    pub label: String,
+    pub colour: Option<Rgb>,
+    pub width: Option<f32>,
+    pub values: Values,
+}
+
+impl Column {
+    fn plain(key: impl Into<String>, unit: &str, values: Values) -> Self {
+        let key = key.into();
+        Self {
+            label: key.clone(),
+            key,
+            unit: unit.to_owned(),
+            colour: None,
+            width: None,
+            values,
+        }
+    }
+}
+
+/// `kneesim.Results` from columns, in their order.
+pub fn results<'py>(py: Python<'py>, columns: Vec<Column>) -> PyResult<Bound<'py, PyAny>> {
+    let arrays = PyDict::new(py);
+    let units = PyDict::new(py);
+    let labels = PyDict::new(py);
+    let colours = PyDict::new(py);
+    let widths = PyDict::new(py);
+    for c in columns {
+        match c.values {
+            Values::F64(v) => arrays.set_item(&c.key, PyArray1::from_vec(py, v))?,
+            Values::I64(v) => arrays.set_item(&c.key, PyArray1::from_vec(py, v))?,
+        }
+        units.set_item(&c.key, c.unit)?;
+        labels.set_item(&c.key, c.label)?;
+        if let Some([r, g, b]) = c.colour {
+            colours.set_item(&c.key, format!("#{r:02x}{g:02x}{b:02x}"))?;
+        }
+        if let Some(w) = c.width {
+            widths.set_item(&c.key, w)?;
+        }
+    }
+    py.import("kneesim.results")?
+        .getattr("Results")?
+        .call1((arrays, units, labels, colours, widths))
+}
+
+/// Fills one array per series of the run (NaN where a series has no value) and the time.
+struct FlexionArrays {
+    series: Vec<Series>,
+    time: Vec<f64>,
+    values: Vec<Vec<f64>>,
+}
+
+impl FlexionArrays {
+    fn new(model: &Model) -> Self {
+        let n = model.grid.len();
+        let series = flexion_series(model);
+        Self {
+            values: series.iter().map(|_| Vec::with_capacity(n)).collect(),
+            time: Vec::with_capacity(n),
+            series,
+        }
+    }
+
+    fn into_columns(self) -> Vec<Column> {
+        let mut columns = vec![Column::plain("time", "s", Values::F64(self.time))];
+        columns.extend(
+            self.series
+                .into_iter()
+                .zip(self.values)
+                .map(|(s, v)| Column {
+                    key: s.path,
+                    unit: s.unit.to_owned(),
+                    label: s.name,
+                    colour: Some(s.colour),
+                    width: Some(s.width),
+                    values: Values::F64(v),
+                }),
+        );
+        columns
+    }
+}
+
+impl Exporter<[FlexionSample]> for FlexionArrays {
+    fn export(&mut self, chunk: &[FlexionSample]) -> Result<(), RunError> {
+        self.time.extend(chunk.iter().map(|s| s.motion.t));
+        for (s, v) in self.series.iter().zip(&mut self.values) {
+            v.extend(chunk.iter().map(|x| (s.get)(x).unwrap_or(f64::NAN)));
+        }
+        Ok(())
+    }
+}
+
+/// Runs `model` with everything the recordings have (condyle and self-checks), chunk by chunk
+/// with the interpreter released, checking for Ctrl-C between chunks.
+fn run_flexion(py: Python<'_>, model: &Model) -> PyResult<Vec<Column>> {
+    let mut arrays = FlexionArrays::new(model);
+    let mut run = py
+        .detach(|| FlexionRun::with_options(model, RunOptions::FULL))
+        .or_raise(py)?;
+    loop {
+        let more = py
+            .detach(|| match run.next_chunk(CHUNK) {
+                None => Ok(false),
+                Some(chunk) => arrays.export(&chunk?).map(|()| true),
+            })
+            .or_raise(py)?;
+        if !more {
+            break;
+        }
+        py.check_signals()?;
+    }
+    arrays.finish().or_raise(py)?;
+    Ok(arrays.into_columns())
+}
+
+/// Builds the model (validating every key, reading a motion file) and runs it.
+fn flexion_of<'py>(py: Python<'py>, params: kneesim::Params) -> PyResult<Bound<'py, PyAny>> {
+    let model = py.detach(move || Model::new(params)).or_raise(py)?;
+    let columns = run_flexion(py, &model)?;
+    results(py, columns)
+}
+
+/// The flexion run: every series of ``flexion.rrd`` as a NumPy array on the run's full time
+/// grid, keyed by entity path, in the recordings' units; NaN where the recording leaves a
+/// sample out (a singular sample of the exoskeleton).
+#[pyfunction]
+#[pyo3(signature = (params = None))]
+pub fn flexion<'py>(
+    py: Python<'py>,
+    params: Option<PyRef<'_, PyParams>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    flexion_of(py, PyParams::or_default(params))
+}
+
+/// The flexion of a measured motion: ``params`` (default: the defaults) with ``motion.file =
+/// file`` and each option set as ``motion.<name>`` (the ``[motion]`` keys of a parameter file).
+#[pyfunction]
+#[pyo3(signature = (file, params = None, **options))]
+pub fn motion<'py>(
+    py: Python<'py>,
+    file: PathBuf,
+    params: Option<PyRef<'_, PyParams>>,
+    options: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut p = PyParams::or_default(params);
+    let file = PyString::new(py, &file.to_string_lossy());
+    set_value(&mut p, "motion.file", file.as_any())?;
+    if let Some(options) = options {
+        for (k, v) in options.iter() {
+            set_value(&mut p, &format!("motion.{}", k.extract::<String>()?), &v)?;
+        }
+    }
+    flexion_of(py, p)
+}
+
+/// The contact scenario of ``contact.rrd`` for one model (1, 2 or 3; None: all three).
+#[pyfunction]
+#[pyo3(signature = (params = None, model = Some(3)))]
+pub fn contact<'py>(
+    py: Python<'py>,
+    params: Option<PyRef<'_, PyParams>>,
+    model: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let which: Vec<PaperModel> = match model {
+        None => PaperModel::ALL.to_vec(),
+        Some(n @ 1..=3) => vec![PaperModel::ALL[n - 1]],
+        Some(n) => {
+            return Err(PyValueError::new_err(format!(
+                "model is 1, 2 or 3 (or None for all three), not {n}"
+            )));
+        }
+    };
+    let p = PyParams::or_default(params);
+    let (m, res) = py
+        .detach(move || {
+            let m = Model::new(p)?;
+            let res = m.contact.results()?;
+            Ok::<_, kneesim::InputError>((m, res))
+        })
+        .or_raise(py)?;
+    let sc = &m.contact;
+    let (time, theta): (Vec<f64>, Vec<f64>) = contact_timeline(sc)
+        .map(|(t, th)| (t, th.to_degrees()))
+        .unzip();
+    let n = time.len();
+    let mut columns = vec![
+        Column::plain("time", "s", Values::F64(time)),
+        Column::plain("theta", "deg", Values::F64(theta)),
+    ];
+    for &pm in &which {
+        for s in &CONTACT_SERIES {
+            columns.push(Column {
+                key: contact_series_path(pm, s.name),
+                unit: s.unit.to_owned(),
+                label: s.label(pm),
+                colour: Some(s.colour(pm)),
+                width: None,
+                values: Values::F64(
+                    (0..n)
+                        .map(|i| (s.get)(&res, pm, i, sc.omega).unwrap_or(f64::NAN))
+                        .collect(),
+                ),
+            });
+        }
+    }
+    for x in &CONTACT_EXTRA_SERIES {
+        if x.model.is_none_or(|m| which.contains(&m)) {
+            columns.push(Column {
+                key: x.path.to_owned(),
+                unit: x.unit.to_owned(),
+                label: x.display.to_owned(),
+                colour: Some(x.colour),
+                width: Some(x.width),
+                values: Values::F64((x.values)(&res)),
+            });
+        }
+    }
+    results(py, columns)
+}
+
+/// One axis of a sweep as the command line's `--vary KEY=...`.
+fn vary_spec(key: &str, values: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = values.extract::<String>() {
+        return Ok(format!("{key}={s}"));
+    }
+    let list: Vec<f64> = if let Ok(v) = values.extract::<f64>() {
+        vec![v]
+    } else {
+        values
+            .try_iter()
+            .map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "vary[{key:?}] is a \"START:STOP:STEP\" or \"V1,V2,...\" string, a number or \
+                     a sequence of numbers"
+                ))
+            })?
+            .map(|v| v?.extract::<f64>())
+            .collect::<PyResult<_>>()?
+    };
+    let texts: Vec<String> = list.iter().map(|v| format!("{v:?}")).collect();
+    Ok(format!("{key}={}", texts.join(",")))
+}
+
+/// The sweep table's columns, filled run by run.
+struct SweepColumns {
+    run: Vec<i64>,
+    values: Vec<Vec<f64>>,
+}
+
+impl Exporter<PointResult> for SweepColumns {
+    fn export(&mut self, r: &PointResult) -> Result<(), RunError> {
+        self.run.push(r.point.index as i64);
+        let row = r
+            .point
+            .assignments
+            .iter()
+            .map(|(_, v)| *v)
+            .chain(kneesim::csv::quantity_values(&r.summary).map(|v| v.unwrap_or(f64::NAN)));
+        for (column, v) in self.values.iter_mut().zip(row) {
+            column.push(v);
+        }
+        Ok(())
+    }
+}
+
+/// A grid over numeric parameters, as ``kneesim sweep``: one row per run, the columns of the
+/// sweep CSV.
+#[pyfunction]
+#[pyo3(signature = (params = None, *, vary, shard = None))]
+pub fn sweep<'py>(
+    py: Python<'py>,
+    params: Option<PyRef<'_, PyParams>>,
+    vary: &Bound<'py, PyDict>,
+    shard: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let base = PyParams::or_default(params);
+    let specs = vary
+        .iter()
+        .map(|(k, v)| vary_spec(&k.extract::<String>()?, &v))
+        .collect::<PyResult<Vec<_>>>()?;
+    let axes = specs
+        .iter()
+        .map(|s| core_sweep::parse_vary(s))
+        .collect::<Result<Vec<_>, _>>()
+        .or_raise(py)?;
+    let (i, n) = match shard {
+        None => (1, 1),
+        Some(s) => {
+            let spec = match s.extract::<(i64, i64)>() {
+                Ok((i, n)) => format!("{i}/{n}"),
+                Err(_) => s.extract::<String>().map_err(|_| {
+                    PyTypeError::new_err("shard is \"I/N\" or a tuple (I, N), 1 <= I <= N")
+                })?,
+            };
+            core_sweep::parse_shard(&spec).or_raise(py)?
+        }
+    };
+    let points = core_sweep::grid(&axes).or_raise(py)?;
+    let points = core_sweep::shard(&points, i, n).to_vec();
+    let models = py
+        .detach(|| {
+            Model::new(base.clone())?;
+            core_sweep::models(&base, &points)
+        })
+        .or_raise(py)?;
+    let keys: Vec<&'static str> = axes.iter().map(|a| a.key).collect();
+    let names = kneesim::csv::columns(&keys);
+    let mut table = SweepColumns {
+        run: Vec::with_capacity(points.len()),
+        values: (1..names.len())
+            .map(|_| Vec::with_capacity(points.len()))
+            .collect(),
+    };
+    for (ms, ps) in models.chunks(SWEEP_BATCH).zip(points.chunks(SWEEP_BATCH)) {
+        py.detach(|| core_sweep::run_points(ms, ps, false, &|| {}, &mut table))
+            .or_raise(py)?;
+        py.check_signals()?;
+    }
+    let units = keys
+        .iter()
+        .map(|k| field(k).map_or("", |f| f.kind.unit()))
+        .chain(kneesim::csv::quantity_units());
+    let mut columns = vec![Column::plain(&names[0], "1", Values::I64(table.run))];
+    columns.extend(
+        names[1..]
+            .iter()
+            .zip(units)
+            .zip(table.values)
+            .map(|((name, unit), v)| Column::plain(name.as_str(), unit, Values::F64(v))),
+    );
+    results(py, columns)
+}
