@@ -56,19 +56,20 @@ def figure(res: kneesim.Results) -> plt.Figure:
     notes = []
     for key in curves:
         v = res[key]
-        out = np.isfinite(v) & ((v > hi) | (v < lo))
-        if out.any():
+        for side, out in (("above", np.isfinite(v) & (v > hi)), ("below", np.isfinite(v) & (v < lo))):
+            if not out.any():
+                continue
             i = np.flatnonzero(out)[np.argmax(np.abs(v[out]))]
-            notes.append(f"{res.labels[key]}: {v[i]:+.0f} N at θ = {theta[i]:.3f}°")
-            ax.annotate("", xy=(theta[i], hi if v[i] > 0 else lo),
-                        xytext=(theta[i], hi - 0.12 * (hi - lo) if v[i] > 0 else lo + 0.12 * (hi - lo)),
+            notes.append(f"{res.labels[key]}: {v[i]:+.0f} N at θ = {theta[i]:+.3f}°")
+            edge, inner = (hi, hi - 0.1 * (hi - lo)) if side == "above" else (lo, lo + 0.1 * (hi - lo))
+            ax.annotate("", xy=(theta[i], edge), xytext=(theta[i] + 4.0, inner),
                         arrowprops=dict(arrowstyle="->", color=res.colors[key]))
     singular = [res.labels[k] for k in curves if np.isnan(res[k]).any()]
     if notes:
-        text = "off the scale (singular at θ = 0):\n" + "\n".join(notes)
+        text = "off the scale, next to the singularity at θ = 0:\n" + "\n".join(notes)
         if singular:
-            text += f"\nNaN at the singular sample: {', '.join(singular)}"
-        ax.text(0.98, 0.04, text, transform=ax.transAxes, ha="right", va="bottom", fontsize=8,
+            text += f"\n(the singular sample itself is NaN: {', '.join(singular)})"
+        ax.text(0.98, 0.70, text, transform=ax.transAxes, ha="right", va="top", fontsize=8,
                 bbox=dict(boxstyle="round", fc="white", ec="0.8"))
     ax.axhline(0.0, color="0.6", lw=0.6)
     ax.set_xlim(theta[0], theta[-1])
@@ -77,7 +78,7 @@ def figure(res: kneesim.Results) -> plt.Figure:
     eta = params.get("exo.eta_kg_per_m")
     ax.set_title(f"Fig. 7a: radial knee load f_r, η = {eta:g} kg/m (kneesim.flexion)")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left")
+    ax.legend(loc="upper right")
     fig.tight_layout()
     return fig
 

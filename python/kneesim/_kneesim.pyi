@@ -3,15 +3,17 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, final
 
 from .results import Results
 
 __version__: str
+__all__ = ["__version__", "Params", "flexion", "motion", "contact", "sweep", "summary"]
 
 #: A parameter value as a parameter file holds it (None clears an optional key).
-Value = Union[float, int, str, Sequence[float], Sequence[str], None]
+_Value = Union[float, int, str, Sequence[float], Sequence[str], None]
 
+@final
 class Params:
     """Every parameter of a run: the command line's keys, defaults, checks and messages.
 
@@ -31,7 +33,7 @@ class Params:
     (:class:`~kneesim.GeometryError`), a bad motion file (:class:`~kneesim.MotionFileError`).
     """
 
-    def __init__(self, values: Optional[Mapping[str, Value]] = None) -> None:
+    def __new__(cls, values: Optional[Mapping[str, _Value]] = None) -> Params:
         """The defaults, with ``values`` (key → value) set on them in order (see :meth:`set`)."""
 
     @staticmethod
@@ -46,7 +48,7 @@ class Params:
     def from_toml(text: str) -> Params:
         """Parses parameters from TOML text (missing keys keep their defaults)."""
 
-    def set(self, key: str, value: Value) -> None:
+    def set(self, key: str, value: _Value) -> None:
         """Sets one key, as ``--set key=value`` does: ``value`` is a float, int, str or list,
         as in a parameter file; ``None`` clears an optional key (``exo.theta_align_deg``,
         ``knee.r_pj_mm``, ``motion.file``, ...).
@@ -56,7 +58,7 @@ class Params:
         trajectory.theta_start_deg``) and the limits over several keys are checked when a run
         is built, or by :meth:`validate`."""
 
-    def get(self, key: str) -> Value:
+    def get(self, key: str) -> _Value:
         """The value of one key: float, int, str, a list, or None for an optional key that is
         not set (the model then resolves it, e.g. ``exo.theta_align_deg`` to θ_start)."""
 
@@ -76,7 +78,7 @@ class Params:
         """These parameters as a TOML document (what the recordings embed under
         ``parameters``; ``Params.from_toml`` reads it back)."""
 
-    def to_dict(self) -> Dict[str, Value]:
+    def to_dict(self) -> Dict[str, _Value]:
         """Every key and its value, in file order (None: an optional key that is not set)."""
 
     def copy(self) -> Params:
@@ -84,7 +86,7 @@ class Params:
 
     def __copy__(self) -> Params: ...
     def __deepcopy__(self, memo: Any) -> Params: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     def __repr__(self) -> str:
         """``Params({...})`` with the keys that differ from the defaults."""
 
@@ -175,20 +177,23 @@ def contact(params: Optional[Params] = None, model: Optional[int] = 3) -> Result
     """
 
 def summary(params: Optional[Params] = None) -> Dict[str, Any]:
-    """The numbers ``kneesim summary`` prints (the trapezoid only), as nested dicts:
+    """What ``kneesim summary`` prints, as nested dicts.
+
+    For the trapezoid (the paper's summary):
 
     - ``text``: the printed text, exactly;
     - ``eta_kg_per_m``; ``switch_angles_deg``: θ at the trapezoid's two phase switches;
     - ``loads``: one dict per table row: ``label``, ``theta_deg``, ``t_s``, and per knee
       (``bjk``, ``pj``) ``no_exo`` and ``exo`` (None where singular) with ``f_r``,
       ``f_theta`` [N], ``tau_a`` [N·m];
-    - ``flexion``: per knee the sweep table's quantities (``peak_abs_f_r_exo``,
-      ``peak_abs_f_theta_exo``, ``peak_abs_f_r_no_exo``, ``f_r_before_zero``,
-      ``f_r_after_zero`` [N], ``peak_abs_tau_a_exo`` [N·m], ``max_condition``,
-      ``singular_samples``, ``r_growth_mm`` [mm]) and
-      ``f_r_no_exo_before_zero``, ``f_r_no_exo_after_zero`` [N], ``theta_before_zero_deg``,
-      ``theta_after_zero_deg``, ``min_abs_bend_deg`` [deg], ``max_residual_n`` [N],
-      ``max_power_residual_w`` [W] (None: undefined);
+    - ``flexion``: the run's summary: ``samples``, ``stance_samples``, and per knee (``bjk``,
+      ``pj``) every quantity of the sweep table under the same name and in the same unit
+      (``peak_abs_f_r_exo`` [N], ``peak_abs_tau_a_exo`` [N·m], ``max_condition``,
+      ``singular_samples``, ``r_growth_mm`` [mm], ``peak_abs_delta_f_r`` [N], ``rms_delta_f``
+      [N], ``min_abs_bend_deg`` [deg], ...), plus ``f_r_no_exo_before_zero``,
+      ``f_r_no_exo_after_zero``, ``peak_abs_f_theta_no_exo``, ``peak_abs_delta_f_theta``,
+      ``max_residual_n`` [N], ``peak_abs_tau_a_no_exo`` [N·m], ``theta_before_zero_deg``,
+      ``theta_after_zero_deg`` [deg], ``max_power_residual_w`` [W] (None: undefined);
     - ``zero_crossings``: per η of the paper (0.5, 1 kg/m): ``paper`` (f_r before, after),
       ``theta_before_deg``, ``theta_after_deg``, and (before, after) per knee for ``exo``,
       ``exo_nearest_ci`` (the other assembly reading) and ``no_exo`` [N];
@@ -198,6 +203,10 @@ def summary(params: Optional[Params] = None) -> Dict[str, Any]:
       ``model2_negative_from_deg``, ``model3_min_x_mm``, ``max_r_difference`` and
       ``max_r_difference_flexion`` (``mm``, ``theta_deg``), ``r_difference_at_zero_mm``,
       ``model3_s_roll_end_mm`` (``integrated``, ``eq7``).
+
+    With ``motion.file`` set (``kneesim summary --motion FILE``): ``text``, ``source`` (what
+    was read and how), ``eta_kg_per_m``, ``dt_s``, ``theta_range_deg``, ``psi_range_deg`` and
+    ``flexion`` as above, over the swing samples when ground reactions are given.
     """
 
 def sweep(
@@ -213,9 +222,10 @@ def sweep(
 
     Returns one row per run, in the columns of the sweep CSV, with the same names: ``run``
     (the global run index, int), the varied keys (full paths, e.g. ``exo.eta_kg_per_m``),
-    then per knee (``bjk_``, ``pj_``) the summary quantities ``peak_abs_f_r_exo``,
-    ``peak_abs_f_theta_exo``, ``peak_abs_tau_a_exo``, ``peak_abs_f_r_no_exo``,
-    ``f_r_before_zero``, ``f_r_after_zero``, ``max_condition``, ``singular_samples``,
-    ``r_growth_mm`` (NaN where the CSV's field is empty). ``pandas.DataFrame(res)`` makes a
-    table of it. Runs use all cores, with the interpreter released.
+    then per knee (``bjk_``, ``pj_``) every summary quantity (``bjk_peak_abs_f_r_exo`` [N],
+    ``bjk_f_r_before_zero`` [N], ``bjk_max_condition``, ``bjk_r_growth_mm`` [mm],
+    ``bjk_rms_delta_f`` [N], ...; ``res.units`` has each unit), NaN where the CSV's field is
+    empty. ``pandas.DataFrame(res)`` makes a table of it. Runs use all cores, with the
+    interpreter released; a base ``params`` with ``motion.file`` sweeps the measured motion
+    (its file is read once).
     """

@@ -165,8 +165,14 @@ fn flexion_of<'py>(py: Python<'py>, params: kneesim::Params) -> PyResult<Bound<'
 }
 
 /// The flexion run: every series of ``flexion.rrd`` as a NumPy array on the run's full time
-/// grid, keyed by entity path, in the recordings' units; NaN where the recording leaves a
-/// sample out (a singular sample of the exoskeleton).
+/// grid, keyed by entity path, in the recordings' units (``res.units``): ``time`` [s],
+/// ``trajectory/{theta,omega,alpha}`` [deg, deg/s, deg/s²], ``knee/{bjk,pj}/{r,r_dot,r_ddot}``
+/// [mm, mm/s, mm/s²], ``forces/{f_r,f_theta,tau_a}/{bjk,pj}/{exo,no_exo}`` [N, N, N·m],
+/// ``exo/{bjk,pj}/bend_deg`` [deg], ``exo/{bjk,pj}/condition`` [1],
+/// ``diagnostics/{bjk,pj}/{newton_euler_residual,power_residual}`` [N, W],
+/// ``contact/{v_roll,v_slide}`` [mm/s]. NaN where the recording leaves a sample out (the
+/// exoskeleton at a singular sample); every other value equals ``kneesim record
+/// --export-csv``'s bit for bit. ``params`` defaults to ``Params()``.
 #[pyfunction]
 #[pyo3(signature = (params = None))]
 pub fn flexion<'py>(
@@ -176,8 +182,13 @@ pub fn flexion<'py>(
     flexion_of(py, PyParams::or_default(params))
 }
 
-/// The flexion of a measured motion: ``params`` (default: the defaults) with ``motion.file =
-/// file`` and each option set as ``motion.<name>`` (the ``[motion]`` keys of a parameter file).
+/// The flexion of a measured motion: ``params`` (default ``Params()``) with ``motion.file =
+/// file`` and each option set as ``motion.<name>``, the ``[motion]`` keys of a parameter file
+/// (``knee_column``, ``thigh_columns``, ``knee_sign``, ``angle_unit``, ``from_s``, ``to_s``
+/// [s], ``filter_order``, ``cutoff_hz`` [Hz], ``thigh_angle_deg`` [deg], ``grf_file``,
+/// ``grf_column``, ``stance_threshold_n`` [N]). Returns what ``flexion`` returns plus
+/// ``trajectory/{psi,psi_dot,psi_ddot}`` [deg, deg/s, deg/s²] and, with ground reactions,
+/// ``motion/stance`` (1 in stance, where the loads are NaN; 0 in swing).
 #[pyfunction]
 #[pyo3(signature = (file, params = None, **options))]
 pub fn motion<'py>(
@@ -197,9 +208,14 @@ pub fn motion<'py>(
     flexion_of(py, p)
 }
 
-/// The contact scenario of ``contact.rrd`` for one model (1, 2 or 3; None: all three).
+/// The contact scenario of ``contact.rrd`` for one model (1, 2 or 3; None: all three):
+/// ``time`` [s], ``theta`` [deg], ``series/model<N>/{contact_x,s_roll,s_slide}`` [mm],
+/// ``.../{v_roll,v_slide}`` [mm/s], ``.../roll_slide_ratio`` [1] (NaN where undefined),
+/// ``.../rho_a`` [mm], ``.../{s_roll_norm,s_slide_norm}`` [1], Model 3's Eq. 7 fits
+/// ``series/model3/{s_roll_eq7,s_slide_eq7}`` [mm], and r(θ): ``series/r/{derived,eq8}``
+/// [mm]; bit for bit as ``contact.rrd``'s export.
 #[pyfunction]
-#[pyo3(signature = (params = None, model = Some(3)))]
+#[pyo3(signature = (params = None, model = Some(3)), text_signature = "(params=None, model=3)")]
 pub fn contact<'py>(
     py: Python<'py>,
     params: Option<PyRef<'_, PyParams>>,
@@ -307,8 +323,11 @@ impl Exporter<PointResult> for SweepColumns {
     }
 }
 
-/// A grid over numeric parameters, as ``kneesim sweep``: one row per run, the columns of the
-/// sweep CSV.
+/// A grid over numeric parameters, as ``kneesim sweep``: ``vary`` maps keys to
+/// ``"START:STOP:STEP"``, ``"V1,V2,..."``, a number or a sequence of numbers (several keys: a
+/// grid, the last varying fastest); ``shard`` is ``"I/N"`` or ``(I, N)``. Returns one row per
+/// run in the sweep CSV's columns, with its names: ``run``, the varied keys,
+/// ``bjk_peak_abs_f_r_exo``, ... (NaN where the CSV's field is empty).
 #[pyfunction]
 #[pyo3(signature = (params = None, *, vary, shard = None))]
 pub fn sweep<'py>(

@@ -1,10 +1,12 @@
-//! `kneesim.summary`: [`kneesim::summary::compute`] as nested dicts, with the text `kneesim
-//! summary` prints.
+//! `kneesim.summary`: what `kneesim summary` computes as nested dicts, with the text it prints:
+//! [`kneesim::summary::compute`] for the trapezoid, [`kneesim::summary::motion::compute`] for a
+//! measured motion.
 
 use kneesim::dynamics::{CalfLoads, LOAD_COMPONENTS};
 use kneesim::knee::PerKnee;
 use kneesim::model::Model;
-use kneesim::run::{CaseSummary, QUANTITIES};
+use kneesim::run::{CaseSummary, FlexionSummary, QUANTITIES};
+use kneesim::summary::motion::MotionSummary;
 use kneesim::summary::{ContactSummary, LoadRow, Summary, ZeroCrossing};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -77,7 +79,9 @@ fn case<'py>(py: Python<'py>, s: &CaseSummary) -> PyResult<Bound<'py, PyAny>> {
         "theta_after_zero_deg",
         s.theta_after_zero.map(f64::to_degrees),
     )?;
-    d.set_item("min_abs_bend_deg", s.min_abs_bend.to_degrees())?;
+    d.set_item("peak_abs_f_theta_no_exo", s.peak_abs_f_theta_no_exo)?;
+    d.set_item("peak_abs_tau_a_no_exo", s.peak_abs_tau_a_no_exo)?;
+    d.set_item("peak_abs_delta_f_theta", s.peak_abs_delta_f_theta)?;
     d.set_item("max_residual_n", s.max_residual)?;
     d.set_item("max_power_residual_w", s.max_power_residual)?;
     Ok(d.into_any())
@@ -137,6 +141,26 @@ fn contact<'py>(py: Python<'py>, c: &ContactSummary) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
+/// The run's summary: per knee, and the samples summarised (swing only when stance is known).
+fn flexion<'py>(py: Python<'py>, f: &FlexionSummary) -> PyResult<Bound<'py, PyDict>> {
+    let d = per_knee(py, &f.cases, |c| case(py, c))?;
+    d.set_item("samples", f.samples)?;
+    d.set_item("stance_samples", f.stance_samples)?;
+    Ok(d)
+}
+
+fn motion_dict<'py>(py: Python<'py>, s: &MotionSummary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("text", s.to_string())?;
+    d.set_item("source", &s.source)?;
+    d.set_item("eta_kg_per_m", s.eta)?;
+    d.set_item("dt_s", s.dt)?;
+    d.set_item("theta_range_deg", s.theta_range_deg)?;
+    d.set_item("psi_range_deg", s.psi_range_deg)?;
+    d.set_item("flexion", flexion(py, &s.summary)?)?;
+    Ok(d)
+}
+
 fn to_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("text", s.to_string())?;
@@ -149,7 +173,7 @@ fn to_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
             .map(|r| row(py, r))
             .collect::<PyResult<Vec<_>>>()?,
     )?;
-    d.set_item("flexion", per_knee(py, &s.flexion.cases, |c| case(py, c))?)?;
+    d.set_item("flexion", flexion(py, &s.flexion)?)?;
     d.set_item(
         "zero_crossings",
         s.zero_crossings
@@ -161,7 +185,14 @@ fn to_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
+/// What `kneesim summary` computes.
+enum Computed {
+    Paper(Box<Summary>),
+    Motion(Box<MotionSummary>),
+}
+
 /// The numbers ``kneesim summary`` prints, as nested dicts; ``["text"]`` is the printed text.
+/// With ``motion.file`` set: the measured motion's summary (swing only when stance is known).
 #[pyfunction]
 #[pyo3(signature = (params = None))]
 pub fn summary<'py>(
@@ -169,8 +200,18 @@ pub fn summary<'py>(
     params: Option<PyRef<'_, PyParams>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = PyParams::or_default(params);
-    let s = py
-        .detach(move || kneesim::summary::compute(&Model::new(p)?))
+    let computed = py
+        .detach(move || {
+            let model = Model::new(p)?;
+            Ok::<_, kneesim::RunError>(if model.motion.measured().is_some() {
+                Computed::Motion(Box::new(kneesim::summary::motion::compute(&model)?))
+            } else {
+                Computed::Paper(Box::new(kneesim::summary::compute(&model)?))
+            })
+        })
         .or_raise(py)?;
-    to_dict(py, &s)
+    match computed {
+        Computed::Paper(s) => to_dict(py, &s),
+        Computed::Motion(s) => motion_dict(py, &s),
+    }
 }

@@ -77,19 +77,18 @@ def read_export(path: Path):
 
 @pytest.fixture(scope="session")
 def record(cli, tmp_path_factory):
-    """record(*args) -> {file stem: export} of `kneesim record --only flexion --only contact
-    --export-csv` with those arguments (cached per argument list)."""
+    """record(*args) -> {file stem: export} of `kneesim record --export-csv` with those
+    arguments, by default `--only flexion --only contact` (cached per argument list)."""
     cache = {}
 
-    def run(*args):
-        if args not in cache:
+    def run(*args, only=("flexion", "contact")):
+        key = (args, only)
+        if key not in cache:
             out = tmp_path_factory.mktemp("record")
-            cli(
-                "record", "--only", "flexion", "--only", "contact",
-                "--out-dir", out, "--export-csv", out / "csv", *args,
-            )
-            cache[args] = {p.stem: read_export(p) for p in (out / "csv").glob("*.csv")}
-        return cache[args]
+            flags = [f for o in only for f in ("--only", o)]
+            cli("record", *flags, "--out-dir", out, "--export-csv", out / "csv", *args)
+            cache[key] = {p.stem: read_export(p) for p in (out / "csv").glob("*.csv")}
+        return cache[key]
 
     return run
 
