@@ -337,6 +337,10 @@ pub fn sweep<'py>(
     shard: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let base = PyParams::or_default(params);
+    // In the command line's order: the base parameters, the axes, the shard, the grid, then
+    // every point's model (all built and checked before any run).
+    py.detach(|| Model::new(base.clone()).map(drop))
+        .or_raise(py)?;
     let specs = vary
         .iter()
         .map(|(k, v)| vary_spec(&k.extract::<String>()?, &v))
@@ -361,10 +365,7 @@ pub fn sweep<'py>(
     let points = core_sweep::grid(&axes).or_raise(py)?;
     let points = core_sweep::shard(&points, i, n).to_vec();
     let models = py
-        .detach(|| {
-            Model::new(base.clone())?;
-            core_sweep::models(&base, &points)
-        })
+        .detach(|| core_sweep::models(&base, &points))
         .or_raise(py)?;
     let keys: Vec<&'static str> = axes.iter().map(|a| a.key).collect();
     let names = kneesim::csv::columns(&keys);

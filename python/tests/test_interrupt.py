@@ -1,4 +1,5 @@
-"""Ctrl-C during a run raises KeyboardInterrupt (the binding checks between chunks)."""
+"""Ctrl-C during a run raises KeyboardInterrupt at once (the binding checks between chunks of
+the run instead of after it)."""
 
 import _thread
 import threading
@@ -10,14 +11,23 @@ import kneesim
 
 
 def test_ctrl_c_stops_a_long_run():
-    # 2 s at dt = 2 µs: a million samples, far longer than the 0.2 s before the interrupt.
-    p = kneesim.Params({"dt": 2e-6})
-    timer = threading.Timer(0.2, _thread.interrupt_main)
+    # 2 s at dt = 0.5 µs: four million samples, seconds of work.
+    p = kneesim.Params({"dt": 5e-7})
+    fired = []
+
+    def ctrl_c():
+        fired.append(time.perf_counter())
+        _thread.interrupt_main()  # what SIGINT does: Python's handler raises KeyboardInterrupt
+
+    timer = threading.Timer(0.3, ctrl_c)
     start = time.perf_counter()
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
             kneesim.flexion(p)
+        stopped = time.perf_counter()
     finally:
         timer.cancel()
-    assert time.perf_counter() - start < 30.0
+    assert fired, "the interrupt never fired"
+    # Within a few chunks of 16 384 samples, not at the end of the run.
+    assert stopped - fired[0] < 1.0, (fired[0] - start, stopped - start)

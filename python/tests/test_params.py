@@ -59,6 +59,7 @@ def test_set_get_and_repr():
     assert pickle.loads(pickle.dumps(p)) == p
     assert p.copy() == p and p.copy() is not p
     assert kneesim.Params({"eta": 2.0, "dt": 1e-4}).to_dict()["trajectory.dt_s"] == 1e-4
+    assert kneesim.Params(p.to_dict()) == p
 
 
 def test_numpy_values():
@@ -139,6 +140,10 @@ CASES = [
      ["sweep", "--vary", "r_source=1.0"], kneesim.NotNumericError, "knee.r_source"),
     ("sweep point out of range", lambda: kneesim.sweep(vary={"eta": [0.5, 60.0]}),
      ["sweep", "--vary", "eta=0.5,60.0"], kneesim.ArgumentError, None),
+    ("sweep: the base parameters first",
+     lambda: kneesim.sweep(kneesim.Params({"trajectory.theta_end_deg": -10.0}), vary={"eta": "2:0:0.1"}),
+     ["sweep", "--set", "trajectory.theta_end_deg=-10.0", "--vary", "eta=2:0:0.1"],
+     kneesim.OutOfRangeError, "trajectory.theta_end_deg"),
     ("bad shard", lambda: kneesim.sweep(vary={"eta": [0.5]}, shard="3/2"),
      ["sweep", "--vary", "eta=0.5", "--shard", "3/2"], kneesim.ArgumentError, None),
 ]
