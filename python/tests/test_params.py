@@ -17,13 +17,7 @@ def test_keys_are_the_cli_keys(cli):
             section = m.group(1)
         elif m := re.fullmatch(r"#? ?([a-z0-9_]+) = .*", line):
             shown.append(f"{section}.{m.group(1)}")
-    keys = kneesim.Params.keys()
-    # `kneesim params` leaves out the absent file and column keys (it shows no value for
-    # them); every other key is there, in the same order.
-    assert [k for k in keys if k in shown] == shown
-    assert [k for k in keys if k not in shown] == [
-        "motion.file", "motion.thigh_columns", "motion.grf_file"
-    ]
+    assert kneesim.Params.keys() == shown
     for key in shown:
         assert kneesim.Params.describe(key)["doc"] in text
 
@@ -114,7 +108,7 @@ CASES = [
     ("unreachable posture",
      lambda: kneesim.flexion(kneesim.Params({"exo.knee_offset_x_m": -0.05, "theta_align": 60.0})),
      ["summary", "--set", "exo.knee_offset_x_m=-0.05", "--set", "theta_align=60.0"],
-     kneesim.GeometryError, None),
+     kneesim.GeometryError, "exo.anchor_x_m"),
     ("renamed key in a file",
      lambda: kneesim.Params.from_toml("[exo]\nupper_link_length_m = 0.4\n"),
      None, kneesim.RenamedKeyError, "exo.upper_link_length_m"),
