@@ -388,66 +388,21 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 }
 
 fn run_optimize(a: &OptimizeArgs) -> anyhow::Result<()> {
-    use crate::optimize::{Constraints, OptimizeRequest, parse_objective, parse_variable};
-    let base = a.params.resolve()?;
-    let variables = a
-        .vary
-        .iter()
-        .map(|v| parse_variable(v, &base))
-        .collect::<Result<Vec<_>, _>>()?;
-    let bad = |flag: &str, value: String, reason: &str| InputError::BadFlag {
-        flag: flag.into(),
-        value,
-        reason: reason.into(),
-    };
-    if !(a.min_bend_deg.is_finite() && (0.0..90.0).contains(&a.min_bend_deg)) {
-        return Err(bad(
-            "min-bend-deg",
-            a.min_bend_deg.to_string(),
-            "allowed 0 to 90",
-        )
-        .into());
-    }
-    if !(a.link_min_m.is_finite()
-        && a.link_max_m.is_finite()
-        && 0.0 < a.link_min_m
-        && a.link_min_m < a.link_max_m)
-    {
-        return Err(bad(
-            "link-min-m",
-            format!("{} (--link-max-m {})", a.link_min_m, a.link_max_m),
-            "allowed 0 < link-min-m < link-max-m",
-        )
-        .into());
-    }
-    if !(1..=1_000_000).contains(&a.evaluations)
-        || !(1..=1000).contains(&a.restarts)
-        || a.restarts > a.evaluations
-    {
-        return Err(bad(
-            "evaluations",
-            format!("{} (--restarts {})", a.evaluations, a.restarts),
-            "allowed 1 to 1000000 evaluations and 1 to 1000 restarts, no more restarts than evaluations",
-        )
-        .into());
-    }
-    let req = OptimizeRequest {
-        base,
-        variables,
-        objective: parse_objective(&a.objective)?,
+    use crate::optimize::{OptimizeRequest, OptimizeSettings};
+    let settings = OptimizeSettings {
+        objective: a.objective.clone(),
         knee: match a.knee {
             KneeArg::Bjk => crate::KneeCase::Bjk,
             KneeArg::Pj => crate::KneeCase::Pj,
         },
-        constraints: Constraints {
-            min_bend: a.min_bend_deg.to_radians(),
-            link_min: a.link_min_m,
-            link_max: a.link_max_m,
-        },
+        min_bend_deg: a.min_bend_deg,
+        link_min_m: a.link_min_m,
+        link_max_m: a.link_max_m,
         seed: a.seed,
         evaluations: a.evaluations,
         restarts: a.restarts,
     };
+    let req = OptimizeRequest::new(a.params.resolve()?, &a.vary, &settings)?;
     crate::output::check_dir(&a.out_dir)?;
     crate::interrupt::install();
     let bar = if a.quiet {

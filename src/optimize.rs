@@ -112,6 +112,114 @@ pub struct OptimizeRequest {
     pub restarts: usize,
 }
 
+/// The options of an optimisation besides the parameters and the variables, as the command
+/// line's flags (and their defaults).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptimizeSettings {
+    /// A summary quantity of [`crate::run::QUANTITIES`] by name.
+    pub objective: String,
+    pub knee: KneeCase,
+    /// The dyad's |bend| at least this everywhere [deg].
+    pub min_bend_deg: f64,
+    /// Both link lengths within [link_min_m, link_max_m] [m].
+    pub link_min_m: f64,
+    pub link_max_m: f64,
+    pub seed: u64,
+    pub evaluations: usize,
+    pub restarts: usize,
+}
+
+impl Default for OptimizeSettings {
+    fn default() -> Self {
+        Self {
+            objective: "peak_abs_delta_f_r".into(),
+            knee: KneeCase::Bjk,
+            min_bend_deg: 5.0,
+            link_min_m: 0.05,
+            link_max_m: 1.0,
+            seed: 1,
+            evaluations: 600,
+            restarts: 1,
+        }
+    }
+}
+
+impl OptimizeRequest {
+    /// Validates the variables (`KEY=LO:HI`, as `--vary`) and the settings (flag names as the
+    /// command line's) and builds the request; the base parameters are checked by the run.
+    pub fn new(base: Params, vary: &[String], s: &OptimizeSettings) -> Result<Self, InputError> {
+        let bad = |flag: &str, value: String, reason: &str| InputError::BadFlag {
+            flag: flag.into(),
+            value,
+            reason: reason.into(),
+        };
+        if vary.is_empty() {
+            return Err(bad(
+                "vary",
+                String::new(),
+                "at least one design variable KEY=LO:HI",
+            ));
+        }
+        let variables = vary
+            .iter()
+            .map(|v| parse_variable(v, &base))
+            .collect::<Result<Vec<_>, _>>()?;
+        if let Some(k) = variables
+            .iter()
+            .enumerate()
+            .find(|(i, v)| variables[..*i].iter().any(|w| w.key == v.key))
+        {
+            return Err(bad(
+                "vary",
+                vary[k.0].clone(),
+                "each key may be varied once",
+            ));
+        }
+        if !(s.min_bend_deg.is_finite() && (0.0..90.0).contains(&s.min_bend_deg)) {
+            return Err(bad(
+                "min-bend-deg",
+                s.min_bend_deg.to_string(),
+                "allowed 0 to 90",
+            ));
+        }
+        if !(s.link_min_m.is_finite()
+            && s.link_max_m.is_finite()
+            && 0.0 < s.link_min_m
+            && s.link_min_m < s.link_max_m)
+        {
+            return Err(bad(
+                "link-min-m",
+                format!("{} (--link-max-m {})", s.link_min_m, s.link_max_m),
+                "allowed 0 < link-min-m < link-max-m",
+            ));
+        }
+        if !(1..=1_000_000).contains(&s.evaluations)
+            || !(1..=1000).contains(&s.restarts)
+            || s.restarts > s.evaluations
+        {
+            return Err(bad(
+                "evaluations",
+                format!("{} (--restarts {})", s.evaluations, s.restarts),
+                "allowed 1 to 1000000 evaluations and 1 to 1000 restarts, no more restarts than evaluations",
+            ));
+        }
+        Ok(Self {
+            base,
+            variables,
+            objective: parse_objective(&s.objective)?,
+            knee: s.knee,
+            constraints: Constraints {
+                min_bend: s.min_bend_deg.to_radians(),
+                link_min: s.link_min_m,
+                link_max: s.link_max_m,
+            },
+            seed: s.seed,
+            evaluations: s.evaluations,
+            restarts: s.restarts,
+        })
+    }
+}
+
 /// One evaluated design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
@@ -262,10 +370,20 @@ fn uniform(seed: u64) -> impl FnMut() -> f64 {
     }
 }
 
-/// Runs the optimisation; `on_eval` is called after each evaluation (a progress bar).
+/// Runs the optimisation; `on_eval` is called after each evaluation (a progress bar). Stops
+/// with [`RunError::Interrupted`] between generations on Ctrl-C ([`crate::interrupt`]).
 pub fn optimize(
     req: &OptimizeRequest,
     on_eval: &(dyn Fn() + Sync),
+) -> Result<OptimizeResult, RunError> {
+    optimize_until(req, on_eval, &crate::interrupt::requested)
+}
+
+/// [`optimize`] with its own stop request, checked between generations.
+pub fn optimize_until(
+    req: &OptimizeRequest,
+    on_eval: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<OptimizeResult, RunError> {
     let base = Model::new(req.base.clone())?;
     let vars = &req.variables;
@@ -363,7 +481,7 @@ pub fn optimize(
                 reason: format!("CMA-ES refuses the options: {e:?}"),
             })?;
         loop {
-            if crate::interrupt::requested() {
+            if stop() {
                 return Err(RunError::Interrupted);
             }
             let done = cma.next_parallel();

@@ -11,6 +11,7 @@ The physics of the ``kneesim`` command line (Rust), with results as NumPy arrays
 >>> kneesim.summary(p)["flexion"]["bjk"]["peak_abs_f_r_exo"]     # what `kneesim summary` prints
 >>> kneesim.sweep(p, vary={"eta": "0:2:0.1"})                    # the columns of `kneesim sweep`
 >>> kneesim.motion("walk.mot", knee_column="knee_angle_r", cutoff_hz=6.0)  # a measured motion
+>>> kneesim.optimize(p, vary={"exo.anchor_y_m": (-0.08, 0.08)})["best"]  # `kneesim optimize`
 
 Every run releases the interpreter (the GIL) while the physics runs, so threads run in
 parallel; Ctrl-C raises ``KeyboardInterrupt`` between chunks of a run. Invalid input raises a
@@ -20,7 +21,7 @@ parallel; Ctrl-C raises ``KeyboardInterrupt`` between chunks of a run. Invalid i
 from __future__ import annotations
 
 from . import errors
-from ._kneesim import Params, __version__, contact, flexion, motion, summary, sweep
+from ._kneesim import Params, __version__, contact, flexion, motion, optimize, summary, sweep
 from .errors import (
     ArgumentError,
     BadValueError,
@@ -47,6 +48,7 @@ __all__ = [
     "contact",
     "summary",
     "sweep",
+    "optimize",
     "errors",
     "ParameterError",
     "UnknownKeyError",

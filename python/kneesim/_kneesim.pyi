@@ -8,7 +8,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, f
 from .results import Results
 
 __version__: str
-__all__ = ["__version__", "Params", "flexion", "motion", "contact", "sweep", "summary"]
+__all__ = ["__version__", "Params", "flexion", "motion", "contact", "sweep", "summary", "optimize"]
 
 #: A parameter value as a parameter file holds it (None clears an optional key).
 _Value = Union[float, int, str, Sequence[float], Sequence[str], None]
@@ -228,4 +228,52 @@ def sweep(
     empty. ``pandas.DataFrame(res)`` makes a table of it. Runs use all cores, with the
     interpreter released; a base ``params`` with ``motion.file`` sweeps the measured motion
     (its file is read once).
+    """
+
+def optimize(
+    params: Optional[Params] = None,
+    *,
+    vary: Mapping[str, Union[str, Tuple[float, float]]],
+    objective: str = "peak_abs_delta_f_r",
+    knee: str = "bjk",
+    min_bend_deg: float = 5.0,
+    link_min_m: float = 0.05,
+    link_max_m: float = 1.0,
+    seed: int = 1,
+    evaluations: int = 600,
+    restarts: int = 1,
+) -> Dict[str, Any]:
+    """Exoskeleton design optimisation, as ``kneesim optimize`` (CMA-ES).
+
+    ``vary`` maps numeric keys to bounds, ``(LO, HI)`` or ``"LO:HI"``, each within the key's
+    allowed range (e.g. ``{"exo.anchor_y_m": (-0.08, 0.08), "exo.knee_offset_x_m":
+    (-0.02, 0.02)}``). ``objective`` is a summary quantity minimised on ``knee`` (``"bjk"``
+    or ``"pj"``): ``peak_abs_delta_f_r`` [N] (the peak of |f_r with − without the
+    exoskeleton|), ``peak_abs_delta_tau_a`` [N·m], ``rms_delta_f`` [N] (the RMS of
+    (Δf_r, Δf_θ)), or any sweep-table quantity. Constraints: the geometry assembles and
+    reaches at every sample, the dyad's |bend| ≥ ``min_bend_deg`` [deg] everywhere, both link
+    lengths within [``link_min_m``, ``link_max_m``] [m]. ``evaluations`` in all, over
+    ``restarts`` independent runs (the first from the base design); the result depends on
+    ``seed`` only, not on the number of threads. With ``motion.file`` in ``params`` the
+    measured motion is the one optimised over.
+
+    Returns a dict:
+
+    - ``objective``, ``knee``: as given;
+    - ``initial``, ``best``: ``evaluation`` (index), ``design`` ({key: value}),
+      ``objective`` (None where infeasible), ``violation`` (why it is infeasible, or None);
+    - ``params``: the best design as a complete :class:`Params` (``to_toml()`` writes what
+      ``NAME.toml`` holds);
+    - ``evaluations``: :class:`Results` in the columns of ``NAME.csv``: ``evaluation``,
+      ``restart``, ``generation`` (int), the varied keys, ``objective`` (NaN where
+      infeasible), ``feasible`` (1 or 0);
+    - ``violations``: per evaluation, the reason it is infeasible, or None;
+    - ``generations``: :class:`Results` per generation: ``restart``, ``generation``, ``best``
+      and ``best_so_far`` (NaN before a feasible design), ``mean/<key>`` (CMA-ES's mean) and
+      ``best/<key>`` (the best design so far).
+
+    Invalid input raises :class:`~kneesim.ParameterError` subclasses with the command line's
+    messages (:class:`~kneesim.ArgumentError` with ``argument`` ``"vary"``, ``"objective"``,
+    ``"knee"``, ``"min-bend-deg"``, ``"link-min-m"`` or ``"evaluations"``); Ctrl-C raises
+    ``KeyboardInterrupt`` between generations.
     """

@@ -147,9 +147,9 @@ class TomlError(ParameterError):
 
 
 class ArgumentError(ParameterError):
-    """An invalid argument (``argument``: ``"vary"`` or ``"shard"``, as the command line's
-    ``--vary`` and ``--shard``; a sweep point whose parameters fail names the point in
-    ``value`` and the failure in ``reason``)."""
+    """An invalid argument (``argument``: the command line's flag without ``--``: ``"vary"``,
+    ``"shard"``, ``"objective"``, ``"knee"``, ``"min-bend-deg"``, ...; a sweep point whose
+    parameters fail names the point in ``value`` and the failure in ``reason``)."""
 
     argument: str
     reason: str

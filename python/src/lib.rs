@@ -8,6 +8,7 @@
 
 mod convert;
 mod errors;
+mod optimize;
 mod runs;
 mod summary;
 
@@ -22,5 +23,6 @@ fn _kneesim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::contact, m)?)?;
     m.add_function(wrap_pyfunction!(runs::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(summary::summary, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize::optimize, m)?)?;
     Ok(())
 }

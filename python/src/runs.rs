@@ -48,7 +48,7 @@ pub struct Column {
 }
 
 impl Column {
-    fn plain(key: impl Into<String>, unit: &str, values: Values) -> Self {
+    pub fn plain(key: impl Into<String>, unit: &str, values: Values) -> Self {
         let key = key.into();
         Self {
             label: key.clone(),

@@ -1,0 +1,243 @@
+//! `kneesim.optimize`: what `kneesim optimize` computes ([`kneesim::optimize`]), with the
+//! evaluation log in the columns of its `NAME.csv` and the best design as `Params`.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use kneesim::KneeCase;
+use kneesim::optimize::{Evaluation, OptimizeRequest, OptimizeResult, OptimizeSettings};
+use kneesim::params::field;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::PyParams;
+use crate::errors::OrRaise;
+use crate::runs::{Column, Values, results};
+
+/// How often a running optimisation looks for Ctrl-C.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// One design variable as the command line's `--vary KEY=LO:HI`.
+fn vary_spec(key: &str, bounds: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = bounds.extract::<String>() {
+        return Ok(format!("{key}={s}"));
+    }
+    let (lo, hi) = bounds.extract::<(f64, f64)>().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "vary[{key:?}] is a pair (LO, HI) or a \"LO:HI\" string"
+        ))
+    })?;
+    Ok(format!("{key}={lo:?}:{hi:?}"))
+}
+
+/// `{key: value}` of a design.
+fn design<'py>(
+    py: Python<'py>,
+    req: &OptimizeRequest,
+    e: &Evaluation,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("evaluation", e.index)?;
+    let values = PyDict::new(py);
+    for (v, x) in req.variables.iter().zip(&e.values) {
+        values.set_item(v.key, x)?;
+    }
+    d.set_item("design", values)?;
+    d.set_item("objective", e.objective)?;
+    d.set_item("violation", e.violation.as_deref())?;
+    Ok(d)
+}
+
+fn unit(key: &str) -> &'static str {
+    field(key).map_or("", |f| f.kind.unit())
+}
+
+/// The evaluation log: the columns of `NAME.csv` (objective NaN where infeasible).
+fn evaluation_log<'py>(
+    py: Python<'py>,
+    req: &OptimizeRequest,
+    r: &OptimizeResult,
+) -> PyResult<Bound<'py, PyAny>> {
+    let ints = |name: &str, f: fn(&Evaluation) -> i64| {
+        Column::plain(
+            name,
+            "1",
+            Values::I64(r.evaluations.iter().map(f).collect()),
+        )
+    };
+    let mut columns = vec![
+        ints("evaluation", |e| e.index as i64),
+        ints("restart", |e| e.restart as i64),
+        ints("generation", |e| e.generation as i64),
+    ];
+    for (i, v) in req.variables.iter().enumerate() {
+        let values = r.evaluations.iter().map(|e| e.values[i]).collect();
+        columns.push(Column::plain(v.key, unit(v.key), Values::F64(values)));
+    }
+    let objective = r
+        .evaluations
+        .iter()
+        .map(|e| e.objective.unwrap_or(f64::NAN))
+        .collect();
+    columns.push(Column::plain(
+        "objective",
+        req.objective.unit,
+        Values::F64(objective),
+    ));
+    columns.push(ints("feasible", |e| i64::from(e.feasible())));
+    results(py, columns)
+}
+
+/// Per generation: the best feasible objective of the generation and so far (NaN: none yet),
+/// the distribution's mean (`mean/<key>`) and the best design so far (`best/<key>`).
+fn generation_log<'py>(
+    py: Python<'py>,
+    req: &OptimizeRequest,
+    r: &OptimizeResult,
+) -> PyResult<Bound<'py, PyAny>> {
+    let g = &r.generations;
+    let ints = |name: &str, f: fn(&kneesim::optimize::Generation) -> i64| {
+        Column::plain(name, "1", Values::I64(g.iter().map(f).collect()))
+    };
+    let floats = |name: String, u: &str, f: &dyn Fn(&kneesim::optimize::Generation) -> f64| {
+        Column::plain(name, u, Values::F64(g.iter().map(f).collect()))
+    };
+    let u = req.objective.unit;
+    let mut columns = vec![
+        ints("restart", |x| x.restart as i64),
+        ints("generation", |x| x.generation as i64),
+        floats("best".into(), u, &|x| x.best.unwrap_or(f64::NAN)),
+        floats("best_so_far".into(), u, &|x| {
+            x.best_so_far.unwrap_or(f64::NAN)
+        }),
+    ];
+    for (i, v) in req.variables.iter().enumerate() {
+        columns.push(floats(format!("mean/{}", v.key), unit(v.key), &|x| {
+            x.mean[i]
+        }));
+    }
+    for (i, v) in req.variables.iter().enumerate() {
+        columns.push(floats(format!("best/{}", v.key), unit(v.key), &|x| {
+            x.best_design[i]
+        }));
+    }
+    results(py, columns)
+}
+
+/// Exoskeleton design optimisation, as ``kneesim optimize``: ``vary`` maps numeric keys to
+/// bounds, ``(LO, HI)`` or ``"LO:HI"``; ``objective`` is a summary quantity
+/// (``peak_abs_delta_f_r`` [N], ``peak_abs_delta_tau_a`` [N·m], ``rms_delta_f`` [N], or any
+/// column of the sweep table) minimised on ``knee`` (``"bjk"`` or ``"pj"``) under the
+/// constraints: the geometry assembles and reaches at every sample, the dyad's bend is at
+/// least ``min_bend_deg`` [deg] everywhere, both link lengths lie within ``link_min_m`` and
+/// ``link_max_m`` [m]. CMA-ES with ``seed``, ``evaluations`` in all over ``restarts``
+/// independent runs; the result does not depend on the number of threads. A measured motion
+/// is optimised over when ``params`` has one (``motion.file``).
+///
+/// Returns a dict: ``objective``, ``knee``, ``initial`` and ``best`` (``evaluation``,
+/// ``design`` {key: value}, ``objective``, ``violation``), ``params`` (the best design as a
+/// complete ``Params``), ``evaluations`` (the columns of ``NAME.csv``: ``evaluation``,
+/// ``restart``, ``generation``, the keys, ``objective`` (NaN where infeasible), ``feasible``),
+/// ``violations`` (per evaluation: why it is infeasible, or None) and ``generations``
+/// (``restart``, ``generation``, ``best``, ``best_so_far``, ``mean/<key>``, ``best/<key>``).
+#[pyfunction]
+#[pyo3(signature = (
+    params = None, *, vary, objective = "peak_abs_delta_f_r", knee = "bjk", min_bend_deg = 5.0,
+    link_min_m = 0.05, link_max_m = 1.0, seed = 1, evaluations = 600, restarts = 1
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn optimize<'py>(
+    py: Python<'py>,
+    params: Option<PyRef<'_, PyParams>>,
+    vary: &Bound<'py, PyDict>,
+    objective: &str,
+    knee: &str,
+    min_bend_deg: f64,
+    link_min_m: f64,
+    link_max_m: f64,
+    seed: u64,
+    evaluations: usize,
+    restarts: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let base = PyParams::or_default(params);
+    let knee = KneeCase::ALL
+        .into_iter()
+        .find(|c| c.key() == knee)
+        .ok_or_else(|| kneesim::InputError::BadFlag {
+            flag: "knee".into(),
+            value: knee.into(),
+            reason: "allowed bjk, pj".into(),
+        })
+        .or_raise(py)?;
+    let specs = vary
+        .iter()
+        .map(|(k, v)| vary_spec(&k.extract::<String>()?, &v))
+        .collect::<PyResult<Vec<_>>>()?;
+    let settings = OptimizeSettings {
+        objective: objective.to_owned(),
+        knee,
+        min_bend_deg,
+        link_min_m,
+        link_max_m,
+        seed,
+        evaluations,
+        restarts,
+    };
+    let req = OptimizeRequest::new(base, &specs, &settings).or_raise(py)?;
+    // The optimiser runs on its own thread without the interpreter; this one waits for it and
+    // turns Ctrl-C into a stop request, checked between generations.
+    let stop = AtomicBool::new(false);
+    let (result, interrupt) = py.detach(|| {
+        std::thread::scope(|s| {
+            let (tx, rx) = mpsc::channel();
+            let (req, stop) = (&req, &stop);
+            s.spawn(move || {
+                let r = kneesim::optimize::optimize_until(req, &|| {}, &|| {
+                    stop.load(Ordering::Relaxed)
+                });
+                let _ = tx.send(r);
+            });
+            let mut interrupt = None;
+            loop {
+                match rx.recv_timeout(SIGNAL_POLL) {
+                    Ok(r) => return (r, interrupt),
+                    Err(mpsc::RecvTimeoutError::Timeout) if interrupt.is_none() => {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            interrupt = Some(e);
+                            stop.store(true, Ordering::Relaxed);
+                        }
+                    }
+                    Err(mpsc::RecvTimeoutError::Timeout) => {}
+                    Err(mpsc::RecvTimeoutError::Disconnected) => {
+                        panic!("the optimiser thread ended without a result")
+                    }
+                }
+            }
+        })
+    });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    let r = result.or_raise(py)?;
+    let d = PyDict::new(py);
+    d.set_item("objective", req.objective.name)?;
+    d.set_item("knee", req.knee.key())?;
+    d.set_item("initial", design(py, &req, &r.initial)?)?;
+    d.set_item("best", design(py, &req, &r.best)?)?;
+    d.set_item(
+        "params",
+        PyParams {
+            inner: r.best_params.clone(),
+        },
+    )?;
+    d.set_item("evaluations", evaluation_log(py, &req, &r)?)?;
+    let violations: Vec<Option<&str>> = r
+        .evaluations
+        .iter()
+        .map(|e| e.violation.as_deref())
+        .collect();
+    d.set_item("violations", violations)?;
+    d.set_item("generations", generation_log(py, &req, &r)?)?;
+    Ok(d)
+}

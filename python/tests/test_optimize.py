@@ -1,0 +1,124 @@
+"""kneesim.optimize against `kneesim optimize`: the same evaluations, bit for bit, the same best
+design, and the command line's errors."""
+
+import csv
+
+import numpy as np
+import pytest
+
+import kneesim
+from conftest import bits
+
+VARY = {"exo.anchor_y_m": (-0.03, 0.06), "exo.knee_offset_x_m": "-0.01:0.01"}
+CLI_VARY = ["--vary", "exo.anchor_y_m=-0.03:0.06", "--vary", "exo.knee_offset_x_m=-0.01:0.01"]
+OPTIONS = dict(evaluations=80, seed=3, min_bend_deg=2.0)
+CLI_OPTIONS = ["--evaluations", "80", "--seed", "3", "--min-bend-deg", "2"]
+
+
+@pytest.fixture(scope="module")
+def result():
+    return kneesim.optimize(vary=VARY, **OPTIONS)
+
+
+def test_evaluations_equal_the_cli_csv(cli, tmp_path, result):
+    cli("optimize", *CLI_VARY, *CLI_OPTIONS, "--out-dir", tmp_path, "--name", "o", "--quiet")
+    with open(tmp_path / "o.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    header, rows = rows[0], rows[1:]
+    ev = result["evaluations"]
+    assert list(ev) + ["violation"] == header
+    assert len(rows) == len(ev["evaluation"]) == len(result["violations"])
+    for j, name in enumerate(header):
+        cells = [r[j] for r in rows]
+        if name in ("evaluation", "restart", "generation", "feasible"):
+            assert ev[name].dtype == np.int64
+            assert ev[name].tolist() == [int(c) for c in cells], name
+        elif name == "violation":
+            # The CSV quotes the reason, with double quotes written as single ones.
+            assert [(v or "").replace('"', "'") for v in result["violations"]] == cells
+        else:
+            want = np.array([float(c) if c else np.nan for c in cells])
+            assert np.array_equal(bits(ev[name]), bits(want)), name
+    # The best design, as NAME.toml.
+    assert kneesim.Params.from_file(tmp_path / "o.toml") == result["params"]
+
+
+def test_the_best_design_gives_the_reported_objective(result):
+    best = result["best"]
+    assert result["objective"] == "peak_abs_delta_f_r" and result["knee"] == "bjk"
+    assert set(best["design"]) == set(VARY)
+    assert best["violation"] is None
+    for key, value in best["design"].items():
+        lo, hi = (-0.03, 0.06) if key == "exo.anchor_y_m" else (-0.01, 0.01)
+        assert lo <= value <= hi
+        assert result["params"].get(key) == value
+    again = kneesim.summary(result["params"])["flexion"]["bjk"]["peak_abs_delta_f_r"]
+    assert again == best["objective"]
+    ev = result["evaluations"]
+    feasible = ev["feasible"] == 1
+    assert np.isnan(ev["objective"][~feasible]).all()
+    assert best["objective"] == np.nanmin(ev["objective"])
+    assert ev["objective"][best["evaluation"]] == best["objective"]
+    # The initial design is the base parameters' (evaluation 0).
+    assert result["initial"]["evaluation"] == 0
+    assert result["initial"]["design"] == {k: kneesim.Params().get(k) for k in VARY}
+    gens = result["generations"]
+    so_far = gens["best_so_far"]
+    assert (np.diff(so_far[~np.isnan(so_far)]) <= 0).all()
+    assert so_far[-1] == best["objective"]
+    for key in VARY:
+        assert gens[f"best/{key}"][-1] == best["design"][key]
+
+
+def test_the_result_depends_on_the_seed_only(result):
+    again = kneesim.optimize(vary=VARY, **OPTIONS)
+    for key, values in result["evaluations"].items():
+        assert np.array_equal(bits(again["evaluations"][key]), bits(values)), key
+    other = kneesim.optimize(vary=VARY, **{**OPTIONS, "seed": 4})
+    assert not np.array_equal(
+        other["evaluations"]["exo.anchor_y_m"][1:20], result["evaluations"]["exo.anchor_y_m"][1:20]
+    )
+
+
+@pytest.mark.parametrize(
+    "kwargs, cli_args, cls, names",
+    [
+        (dict(vary={"exo.etaa": (0, 1)}), ["--vary", "exo.etaa=0:1"], kneesim.UnknownKeyError,
+         "exo.etaa"),
+        (dict(vary={"exo.anchor_y_m": (0.05, -0.05)}), ["--vary", "exo.anchor_y_m=0.05:-0.05"],
+         kneesim.ArgumentError, "vary"),
+        (dict(vary={"exo.anchor_y_m": (0.0, 0.0)}), ["--vary", "exo.anchor_y_m=0.0:0.0"],
+         kneesim.ArgumentError, "vary"),
+        (dict(vary={"exo.eta_kg_per_m": (-1.0, 1.0)}), ["--vary", "exo.eta_kg_per_m=-1.0:1.0"],
+         kneesim.ArgumentError, "vary"),
+        (dict(vary={"exo.assembly": (0.0, 1.0)}), ["--vary", "exo.assembly=0.0:1.0"],
+         kneesim.NotNumericError, "exo.assembly"),
+        (dict(vary={"exo.anchor_y_m": (-0.01, 0.01)}, objective="peak_f"),
+         ["--vary", "exo.anchor_y_m=-0.01:0.01", "--objective", "peak_f"],
+         kneesim.ArgumentError, "objective"),
+        (dict(vary={"exo.anchor_y_m": (-0.01, 0.01)}, min_bend_deg=95.0),
+         ["--vary", "exo.anchor_y_m=-0.01:0.01", "--min-bend-deg", "95"],
+         kneesim.ArgumentError, "min-bend-deg"),
+        (dict(vary={"exo.anchor_y_m": (-0.01, 0.01)}, evaluations=0),
+         ["--vary", "exo.anchor_y_m=-0.01:0.01", "--evaluations", "0"],
+         kneesim.ArgumentError, "evaluations"),
+        # No feasible start: a bend of 60° cannot be kept anywhere in these bounds.
+        (dict(vary={"exo.anchor_y_m": (-0.01, 0.01)}, min_bend_deg=60.0),
+         ["--vary", "exo.anchor_y_m=-0.01:0.01", "--min-bend-deg", "60"],
+         kneesim.ArgumentError, "vary"),
+    ],
+)
+def test_bad_input_raises_the_cli_message(cli_error, tmp_path, kwargs, cli_args, cls, names):
+    with pytest.raises(cls) as exc:
+        kneesim.optimize(**kwargs)
+    message = cli_error("optimize", *cli_args, "--out-dir", tmp_path, "--quiet")
+    assert str(exc.value) == message
+    assert names in message
+    assert isinstance(exc.value, ValueError)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_unknown_knee_names_the_argument():
+    with pytest.raises(kneesim.ArgumentError) as exc:
+        kneesim.optimize(vary={"exo.anchor_y_m": (-0.01, 0.01)}, knee="hinge")
+    assert exc.value.argument == "knee" and "bjk, pj" in str(exc.value)
