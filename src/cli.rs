@@ -369,11 +369,26 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             print_out(&text)
         }
         Command::Schema(a) => {
+            // With --motion: the motion's recording (by the file's stem) and what --only asks for.
             let model = a.params.model()?;
+            let (motion_name, kinds) = recording_plan(&model, &a.only, None)?;
+            let files = motion_name
+                .map(|n| {
+                    (
+                        format!("{n}.rrd"),
+                        recording::flexion::motion_schema(&model),
+                    )
+                })
+                .into_iter()
+                .chain(
+                    kinds
+                        .into_iter()
+                        .map(|k| (k.file_name().to_owned(), recording::schema(k, &model))),
+                );
             let mut text = String::new();
-            for k in kinds(&a.only) {
-                text.push_str(&format!("{}:\n", k.file_name()));
-                for e in recording::schema(k, &model) {
+            for (file, entries) in files {
+                text.push_str(&format!("{file}:\n"));
+                for e in entries {
                     text.push_str(&format!(
                         "  {:<55} {:<28} {}\n",
                         e.path, e.archetype, e.unit
@@ -451,31 +466,40 @@ fn print_out(text: &str) -> anyhow::Result<()> {
     }
 }
 
-fn record(a: &RecordArgs) -> anyhow::Result<()> {
-    let model = a.params.model()?;
-    // A measured motion's recording, plus whatever --only asks for (flexion.rrd is the
-    // trapezoid's).
+/// What `record` writes: a measured motion's recording (its name: `--name`, else the file's
+/// stem), plus the recordings `--only` asks for (all three without a motion).
+fn recording_plan(
+    model: &Model,
+    only: &[RecordingKind],
+    name: Option<&str>,
+) -> Result<(Option<String>, Vec<RecordingKind>), InputError> {
     let motion_name = model.motion.measured().map(|m| {
-        a.name.clone().unwrap_or_else(|| {
+        name.map(str::to_owned).unwrap_or_else(|| {
             m.file()
                 .file_stem()
                 .map_or("motion".into(), |s| s.to_string_lossy().into_owned())
         })
     });
     let kinds = match motion_name {
-        Some(_) if a.only.contains(&RecordingKind::Flexion) => {
+        // flexion.rrd is the trapezoid's.
+        Some(_) if only.contains(&RecordingKind::Flexion) => {
             return Err(InputError::BadFlag {
                 flag: "only".into(),
                 value: "flexion".into(),
                 reason: "flexion.rrd is the trapezoid's recording; with --motion the motion's \
                          recording is written instead (name it with --name)"
                     .into(),
-            }
-            .into());
+            });
         }
-        Some(_) => a.only.clone(),
-        None => kinds(&a.only),
+        Some(_) => only.to_vec(),
+        None => kinds(only),
     };
+    Ok((motion_name, kinds))
+}
+
+fn record(a: &RecordArgs) -> anyhow::Result<()> {
+    let model = a.params.model()?;
+    let (motion_name, kinds) = recording_plan(&model, &a.only, a.name.as_deref())?;
     recording::check_size(&model, &kinds)?;
     if motion_name.is_some() {
         recording::check_size(&model, &[RecordingKind::Flexion])?;

@@ -57,6 +57,23 @@ fn the_walking_trial_records_every_declared_entity_and_no_nan() {
         .into_iter()
         .map(|e| e.path)
         .collect();
+    // `kneesim schema --motion` prints the same list under the recording's name.
+    let o = kneesim(&[
+        "schema",
+        "--motion",
+        ik.to_str().unwrap(),
+        "--grf",
+        grf.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("subject01_walk1_ik.rrd:"));
+    let printed: Vec<&str> = lines
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    assert_eq!(printed, declared);
     let present = f.entities();
     for e in &declared {
         assert!(present.contains(e), "the recording lacks {e}");
