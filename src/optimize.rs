@@ -444,7 +444,10 @@ pub fn optimize_until(
         .into());
     }
     let restarts = req.restarts.max(1);
-    let budget = req.evaluations.saturating_sub(evaluations.len()) / restarts;
+    // Whole generations of CMA-ES's default population, 4 + ⌊3 ln n⌋, so that the evaluations
+    // in all never exceed the request (a restart with less than one generation is skipped).
+    let lambda = 4 + (3.0 * (vars.len() as f64).ln()).floor() as usize;
+    let budget = req.evaluations.saturating_sub(evaluations.len()) / restarts / lambda * lambda;
     let mut generations = Vec::new();
     let mut best = start.clone();
     let normalised = |x: &[f64]| -> Vec<f64> {
@@ -455,6 +458,9 @@ pub fn optimize_until(
     };
     let mut generation = 0;
     for restart in 0..restarts {
+        if budget == 0 {
+            break;
+        }
         let mean0 = if restart == 0 {
             normalised(&start.values)
         } else {
@@ -472,7 +478,8 @@ pub fn optimize_until(
             value
         };
         let mut cma = CMAESOptions::new(mean0, 0.3)
-            .max_function_evals(budget.max(1))
+            .population_size(lambda)
+            .max_function_evals(budget)
             .seed(req.seed.wrapping_add(restart as u64))
             .build(&objective)
             .map_err(|e| InputError::BadFlag {

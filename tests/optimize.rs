@@ -74,6 +74,13 @@ fn one_variable_against_a_dense_grid() {
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .unwrap();
     let r = optimize(&req, &|| {}).expect("optimisation");
+    // Whole generations within the budget: never more evaluations than asked for.
+    assert!(
+        r.evaluations.len() <= req.evaluations && r.evaluations.len() + 6 > req.evaluations,
+        "{} evaluations for a budget of {}",
+        r.evaluations.len(),
+        req.evaluations
+    );
     let (x_opt, f_opt) = (r.best.values[0], r.best.objective.expect("feasible"));
     // Between grid points the objective varies by at most the largest step of the grid.
     let spacing = grid
