@@ -128,8 +128,8 @@ pub fn log_chart(
     let grey = rerun::Color::from_rgb(200, 200, 200);
     let mut colours = vec![grey; tick_labels.len()];
     let mut radii = vec![0.01f32; tick_labels.len()];
-    // The legend: one row per series below the x label (labels on the curves would overlap
-    // where the curves do).
+    // The legend: one row per series below the x label. The curves keep their names for the
+    // hover text but do not draw them (they would overlap where the curves do).
     for (i, s) in series.iter().enumerate() {
         tick_pos.push([(W / 2.0) as f32, -18.0 - LEGEND_ROW * i as f32]);
         tick_labels.push(s.name.clone());
@@ -165,14 +165,18 @@ pub fn log_chart(
                 path,
                 &rerun::Points2D::new(pts)
                     .with_colors([colour(s.colour)])
-                    .with_radii([1.2]),
+                    .with_radii([1.2])
+                    .with_labels(vec![s.name.clone(); s.points.len()])
+                    .with_show_labels(false),
             )?;
         } else {
             rec.log_static(
                 path,
                 &rerun::LineStrips2D::new([pts])
                     .with_colors([colour(s.colour)])
-                    .with_radii([0.35]),
+                    .with_radii([0.35])
+                    .with_labels([s.name.as_str()])
+                    .with_show_labels(false),
             )?;
         }
     }
