@@ -287,13 +287,13 @@ impl Writer<'_> {
 /// Sends `root` as the recording's blueprint, with `timeline` selected in the time panel.
 pub fn send(
     rec: &RecordingStream,
-    app_id: &'static str,
+    app_id: &str,
     tag: u64,
     root: &Node,
     timeline: &str,
 ) -> anyhow::Result<()> {
     let blueprint_id = format!("kneesim-blueprint-{tag:x}");
-    let (bp_rec, storage) = RecordingStreamBuilder::new(app_id)
+    let (bp_rec, storage) = RecordingStreamBuilder::new(rerun::ApplicationId::try_new(app_id)?)
         .recording_id(blueprint_id.as_str())
         .blueprint()
         .memory()?;

@@ -106,7 +106,7 @@ pub fn write(out: &Out, model: &Model, res: &ContactResults) -> anyhow::Result<(
     let mut ratios: Vec<f64> = res.ratios.iter().flatten().flatten().copied().collect();
     bp::send(
         rec,
-        super::APP_ID,
+        &out.app_id,
         0x02,
         &layout(model, robust_range(&mut ratios)),
         super::timeline::TIME,

@@ -261,7 +261,7 @@ impl<'a> EtaSweepWriter<'a> {
             .map(|_, loads| loads.clone().map(|mut v| robust_range(&mut v)));
         bp::send(
             rec,
-            super::APP_ID,
+            &self.out.app_id,
             0x03,
             &layout(&ranges, &charts),
             timeline::TIME,

@@ -437,7 +437,7 @@ impl<'a> FlexionWriter<'a> {
             SceneFrame::Femur => 0x01,
             SceneFrame::World => 0x05,
         };
-        bp::send(rec, super::APP_ID, tag, &layout, super::timeline::TIME)
+        bp::send(rec, &self.out.app_id, tag, &layout, super::timeline::TIME)
     }
 }
 

@@ -30,7 +30,26 @@ use crate::output::Partial;
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// Rerun application id of all recordings.
-pub const APP_ID: &str = "kneesim";
+/// The application id of a file: `kneesim-<name>`, the file name without `.rrd` and without a
+/// shard's `.shard-I-of-N` (the shards of a sweep share it, so that they merge). A viewer keeps
+/// one blueprint per application id: with one id per file, several files opened in one viewer
+/// each keep their own layout. Characters an id cannot hold (dots, non-ASCII) become `-`, and
+/// it is at most 100 bytes.
+pub fn app_id(file_name: &str) -> String {
+    let stem = file_name.strip_suffix(".rrd").unwrap_or(file_name);
+    let stem = stem.split(".shard-").next().unwrap_or(stem);
+    format!("kneesim-{stem}")
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '-'
+            }
+        })
+        .take(100)
+        .collect()
+}
 
 /// The recordings `kneesim record` writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -119,6 +138,8 @@ pub struct CapturedRow {
 pub struct Out {
     pub rec: RecordingStream,
     name: String,
+    /// [`app_id`] of the file.
+    pub app_id: String,
     partial: Partial,
     capture: Option<RefCell<Vec<CapturedRow>>>,
 }
@@ -132,13 +153,15 @@ impl Out {
         capture: bool,
     ) -> Result<Self, RunError> {
         let partial = Partial::new(dir, name)?;
-        let rec = RecordingStreamBuilder::new(APP_ID)
+        let id = rerun::ApplicationId::try_new(app_id(name)).map_err(|e| output_error(name, e))?;
+        let rec = RecordingStreamBuilder::new(id)
             .recording_id(format!("kneesim-{recording_id:016x}"))
             .save(partial.path())
             .map_err(|e| output_error(name, e))?;
         Ok(Self {
             rec,
             name: name.to_owned(),
+            app_id: app_id(name),
             partial,
             capture: capture.then(|| RefCell::new(Vec::new())),
         })
@@ -511,4 +534,25 @@ pub fn robust_range(values: &mut Vec<f64>) -> [f64; 2] {
     let (lo, hi) = (q(0.02).min(0.0), q(0.98).max(0.0));
     let pad = 0.15 * (hi - lo).max(1e-9);
     [lo - pad, hi + pad]
+}
+
+#[cfg(test)]
+mod app_id_tests {
+    use super::app_id;
+
+    #[test]
+    fn one_application_id_per_file_and_shards_share_theirs() {
+        assert_eq!(app_id("flexion.rrd"), "kneesim-flexion");
+        assert_eq!(app_id("eta_sweep.rrd"), "kneesim-eta_sweep");
+        assert_eq!(
+            app_id("design.shard-2-of-8.rrd"),
+            app_id("design.shard-8-of-8.rrd")
+        );
+        assert_eq!(app_id("design.shard-2-of-8.rrd"), app_id("design.rrd"));
+        assert_eq!(app_id("my.design ü.rrd"), "kneesim-my-design--");
+        assert!(app_id(&"x".repeat(500)).len() <= 100);
+        for name in ["flexion.rrd", "my.design ü.rrd", &"x".repeat(500)] {
+            assert!(rerun::ApplicationId::try_new(app_id(name)).is_ok());
+        }
+    }
 }

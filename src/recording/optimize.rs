@@ -59,7 +59,7 @@ pub fn write(
     let series = crate::series::flexion_series(models[0]);
     bp::send(
         &out.rec,
-        super::APP_ID,
+        &out.app_id,
         0x06,
         &layout(req, &series, charts),
         timeline::TIME,

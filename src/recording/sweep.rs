@@ -111,7 +111,7 @@ impl<'a> SweepWriter<'a> {
                     bp::text("sweep", PARAMETERS),
                 ]),
             ]);
-            bp::send(&self.out.rec, super::APP_ID, 0x04, &layout, timeline::RUN)?;
+            bp::send(&self.out.rec, &self.out.app_id, 0x04, &layout, timeline::RUN)?;
         }
         Ok(())
     }
