@@ -177,6 +177,9 @@ pub fn unreachable(
     }
 }
 
+/// Largest step of θ on the quasi-static fitting path [rad].
+pub const FITTING_STEP: f64 = 0.25 * std::f64::consts::PI / 180.0;
+
 /// Fits Model 3's |Ci − O| on [lo, hi] as a Chebyshev series [m].
 pub fn derived_r(condyle: &ContactModel, lo: f64, hi: f64) -> Result<RFunction, ContactError> {
     let nodes = Chebyshev::nodes(lo, hi, DERIVED_R_NODES);
@@ -563,7 +566,46 @@ impl Model {
         r * er + d.pin.x * er + d.pin.y * et
     }
 
-    /// r > 0 everywhere, the lower link reaches B, and the dyad reaches B at every sample.
+    /// K at the first sample: the exoskeleton is strapped on at θ_align with K at K_fit, then
+    /// the knee moves quasi-statically to the motion's first angle (steps of at most
+    /// [`FITTING_STEP`]) and K follows by continuity (MOTION.md §2). An angle on that path the
+    /// dyad cannot reach is an error naming it.
+    pub fn initial_knee(&self, case: KneeCase) -> Result<Vector2<f64>, InputError> {
+        let dyad = &self.dyads[case];
+        if dyad.assembly == crate::exoskeleton::Assembly::NearestCi {
+            return Ok(dyad.k_fit);
+        }
+        let first = self.motion_at(0);
+        let steps = ((first.theta - self.theta_align).abs() / FITTING_STEP)
+            .ceil()
+            .max(1.0) as usize;
+        let mut k = dyad.k_fit;
+        for j in 0..=steps {
+            let theta =
+                self.theta_align + (first.theta - self.theta_align) * j as f64 / steps as f64;
+            k = dyad
+                .assemble(self.calf_pin_at(case, theta), k)
+                .map_err(|u| {
+                    let mut e = unreachable(dyad, case, &Motion { theta, ..first }, u);
+                    if let InputError::Unreachable { posture, .. } = &mut e {
+                        *posture = format!(
+                            "θ = {:.3}° with the {} knee, on the way from the fitting posture \
+                             exo.theta_align_deg = {:.3}° to the motion's first angle {:.3}°",
+                            theta.to_degrees(),
+                            case.label(),
+                            self.theta_align.to_degrees(),
+                            first.theta.to_degrees()
+                        );
+                    }
+                    e
+                })?
+                .k;
+        }
+        Ok(k)
+    }
+
+    /// r > 0 everywhere, the lower link reaches B, the dyad reaches B at every sample and on the
+    /// fitting path to the first one.
     fn check_geometry(&self) -> Result<(), InputError> {
         let lower = self.params.exo.lower_link_length_m;
         for (case, dyad) in self.dyads.iter() {
@@ -623,6 +665,7 @@ impl Model {
                 dyad.reach(self.calf_pin_at(case, m.theta))
                     .map_err(|u| unreachable(dyad, case, &m, u))?;
             }
+            self.initial_knee(case)?;
         }
         Ok(())
     }

@@ -133,7 +133,8 @@ pub fn shard(points: &[SweepPoint], i: usize, n: usize) -> &[SweepPoint] {
     &points[(i - 1) * len / n..i * len / n]
 }
 
-/// The knee loads with the exoskeleton per sample, per case, per load (f_r, f_θ, τ_a).
+/// The knee loads with the exoskeleton per sample, per case, per load (f_r, f_θ, τ_a); None at
+/// singular and stance samples.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Curves {
     pub t: Vec<f64>,
@@ -146,8 +147,10 @@ impl Exporter<[FlexionSample]> for Curves {
         for s in chunk {
             self.t.push(s.motion.t);
             self.theta.push(s.motion.theta);
+            // The model has no foot contact: stance samples have no loads (MOTION.md §5).
+            let in_stance = s.stance == Some(true);
             for (case, c) in s.cases.iter() {
-                let exo = c.exo.as_ref().ok();
+                let exo = c.exo.as_ref().ok().filter(|_| !in_stance);
                 for (j, (_, _, f)) in LOAD_COMPONENTS.iter().enumerate() {
                     self.loads[case][j].push(exo.map(|e| f(&e.loads)));
                 }

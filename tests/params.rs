@@ -1702,6 +1702,42 @@ mod geometry {
         assert!((eq8_mm(&[100.0, -100.0], theta.to_radians()) - r).abs() < 2e-3);
     }
 
+    /// With a coarse grid (dt = 2 s: samples at −5° and 115° only, both reachable) the dyad still
+    /// cannot be carried from the fitting posture to the first sample: L₁ + L₂ is shorter than
+    /// |AB| near θ = 0.3° on the way from θ_align = 0.56° to −5°. Found by
+    /// `plausible_parameter_sets_run_or_are_rejected_naming_a_changed_key` (it ran and failed
+    /// after validation); now the validation names the path.
+    #[test]
+    fn an_unreachable_fitting_path_is_an_input_error() {
+        let set = [
+            ("trajectory.dt_s", "2"),
+            ("exo.anchor_x_m", "-0.999999999"),
+            ("exo.knee_offset_x_m", "-0.099999999"),
+            ("exo.theta_align_deg", "0.5594655361475844"),
+            ("exo.lower_link_length_m", "1.999999998"),
+        ];
+        let e = geometry_error(&set);
+        let InputError::Unreachable {
+            posture,
+            ao_m,
+            max_m,
+            ..
+        } = &e
+        else {
+            panic!("expected Unreachable, got {e:?}");
+        };
+        assert!(
+            posture.contains("on the way from the fitting posture exo.theta_align_deg = 0.559°")
+                && posture.contains("first angle -5.000°"),
+            "{posture}"
+        );
+        assert!(ao_m > max_m, "{e}");
+        // The samples themselves are reachable: a fitting at θ_start runs.
+        let mut ok = params(&set);
+        ok.exo.theta_align_deg = None;
+        Model::new(ok).expect("reachable from θ_start");
+    }
+
     /// With L₁ = 1 cm (A = (−0.01, 0)) the dyad reaches only |L₂ − L₁| to L₂ + L₁ around Ci,
     /// and the BJK's O leaves that annulus as soon as r(θ) grows past r(θ_align) + ~L₁. The message names the
     /// posture (θ, t, knee) and the lengths; we re-derive all of them.

@@ -508,7 +508,7 @@ pub const SPEC: &[Field] = &[
         "posture in which the exoskeleton is strapped on with K at K_fit; absent: the motion's first angle (theta_start_deg for the trapezoid)",
         aliases = &["theta_align"]),
     choice!("exo.assembly", exo.assembly, Assembly, "continuity",
-        "loop-closure branch of K: \"continuity\" (nearest K at the previous sample, from K = Ci at the fitting) or \"nearest_ci\" (nearest Ci at every sample)",
+        "loop-closure branch of K: \"continuity\" (nearest K at the previous sample, from K = K_fit at the fitting) or \"nearest_ci\" (nearest K_fit = Ci + knee offset at every sample)",
         aliases = &[]),
     float!("exo.singular_condition", exo.singular_condition, "1", Excl(1.0), Incl(1e16), 1e10,
         "condition number above which a Newton–Euler system counts as singular"),

@@ -345,9 +345,12 @@ impl<'a> FlexionWriter<'a> {
 
     /// The series and the leg scenes (in the femur frame) of one run under `prefix`
     /// (`initial/`, `best/`), inside a file another writer owns: no parameters, no condyle, no
-    /// blueprint.
+    /// blueprint. Such runs do not follow the condyle: no v_roll, v_slide.
     pub fn part_of(out: &'a Out, model: &'a Model, prefix: &str) -> anyhow::Result<Self> {
         let mut series = crate::series::flexion_series(model);
+        if !prefix.is_empty() {
+            series.retain(|s| s.plot != crate::series::Plot::ContactSpeeds);
+        }
         for s in series.iter_mut() {
             s.path = format!("{prefix}{}", s.path);
             style_series(&out.rec, &s.path, &s.name, s.colour, s.width)?;

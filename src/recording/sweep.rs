@@ -111,7 +111,13 @@ impl<'a> SweepWriter<'a> {
                     bp::text("sweep", PARAMETERS),
                 ]),
             ]);
-            bp::send(&self.out.rec, &self.out.app_id, 0x04, &layout, timeline::RUN)?;
+            bp::send(
+                &self.out.rec,
+                &self.out.app_id,
+                0x04,
+                &layout,
+                timeline::RUN,
+            )?;
         }
         Ok(())
     }

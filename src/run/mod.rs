@@ -177,7 +177,7 @@ impl<'m> FlexionRun<'m> {
 
     /// A run with the given options.
     pub fn with_options(model: &'m Model, options: RunOptions) -> Result<Self, RunError> {
-        let k_prev = PerKnee::try_from_fn(|c| initial_knee(model, c))?;
+        let k_prev = PerKnee::try_from_fn(|c| model.initial_knee(c))?;
         let condyle = if options.condyle {
             Some(CondyleTrack::new(model, condyle_stride(model))?)
         } else {
@@ -336,36 +336,6 @@ pub fn drive(
         e.finish()?;
     }
     Ok(summary)
-}
-
-/// Largest step of θ on the quasi-static fitting path [rad].
-const FITTING_STEP: f64 = 0.25 * std::f64::consts::PI / 180.0;
-
-/// K at the first sample: the exoskeleton is strapped on at θ_align with K at K_fit, then the
-/// knee moves quasi-statically to the motion's first angle and K follows by continuity
-/// (MOTION.md §2).
-fn initial_knee(m: &Model, case: KneeCase) -> Result<Vector2<f64>, InputError> {
-    let dyad = &m.dyads[case];
-    if dyad.assembly == Assembly::NearestCi {
-        return Ok(dyad.k_fit);
-    }
-    let first = m.motion_at(0);
-    let steps = ((first.theta - m.theta_align).abs() / FITTING_STEP)
-        .ceil()
-        .max(1.0) as usize;
-    let mut k = dyad.k_fit;
-    for j in 0..=steps {
-        let theta = m.theta_align + (first.theta - m.theta_align) * j as f64 / steps as f64;
-        let b = m.calf_pin_at(case, theta);
-        k = dyad
-            .assemble(b, k)
-            .map_err(|u| {
-                let posture = Motion { theta, ..first };
-                crate::model::unreachable(dyad, case, &posture, u)
-            })?
-            .k;
-    }
-    Ok(k)
 }
 
 /// Two exporters fed the same results.
