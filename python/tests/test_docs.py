@@ -38,3 +38,16 @@ def test_logging_with_rerun_gives_the_recordings_scalars(record, tmp_path, monke
         for t, v in zip(times.tolist(), values.tolist())
     }
     assert stored == expected
+
+
+def test_the_main_readmes_python_example_runs(monkeypatch):
+    text = (REPO / "README.md").read_text()
+    section = text[text.index("\n## Python\n") :]
+    code = re.findall(r"```python\n(.*?)```", section, flags=re.S)[0]
+    monkeypatch.chdir(REPO)  # it reads data/opensim/
+    scope = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    assert scope["res"]["forces/f_r/bjk/exo"].shape == scope["res"]["time"].shape
+    assert "bjk_peak_abs_f_r_exo" in scope["t"] and "motion/stance" in scope["w"]
+    assert scope["o"]["best"]["violation"] is None
+    assert scope["o"]["params"].get("exo.anchor_y_m") == scope["o"]["best"]["design"]["exo.anchor_y_m"]
