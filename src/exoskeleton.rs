@@ -289,7 +289,8 @@ impl Dyad {
         let r2 = self.lower.mass * m.a_c2 - thigh.weight(self.lower.mass * self.gravity);
         let b1 = self.upper.inertia * m.domega1 + cross(m.c1 - self.a, r1);
         let b2 = self.lower.inertia * m.domega2 + cross(m.c2 - p.b, r2);
-        let f_k = Vector2::new((bk.x * b1 - ka.x * b2) / det, (bk.y * b1 - ka.y * b2) / det);
+        let inv_det = 1.0 / det;
+        let f_k = (bk * b1 - ka * b2) * inv_det;
         Ok((
             PinForces {
                 f_a: r1 - f_k,
@@ -321,29 +322,22 @@ impl Dyad {
         .into_iter()
         .fold(0.0, f64::max);
         let (ka, bk) = (p.k - self.a, p.b - p.k);
-        let det = cross(ka, bk);
+        let inv_det = 1.0 / cross(ka, bk);
         // N⁻¹ = [[B−K, −(K−A)]]/det: its columns n0, n1.
-        let (n0, n1) = (bk / det, -ka / det);
-        let l1 = 1.0 / s;
+        let (n0, n1) = (bk * inv_det, -ka * inv_det);
         let abs1 = |v: Vector2<f64>| v.x.abs() + v.y.abs();
-        // Column of M⁻¹ for a unit force on link 1 along x (q₁ = ra.y), along y (q₁ = −ra.x),
-        // a unit scaled moment (q₁ = L₁), and the same for link 2 with n1 and ro.
-        let col = |fk: Vector2<f64>, unit: Vector2<f64>, upper: bool| {
-            let (fa, fb) = if upper {
-                (unit - fk, fk)
-            } else {
-                (-fk, unit + fk)
-            };
-            abs1(fa) + abs1(fk) + abs1(fb)
-        };
-        let (ex, ey, zero) = (Vector2::x(), Vector2::y(), Vector2::zeros());
+        let (a0, a1) = (abs1(n0), abs1(n1));
+        // Column of M⁻¹ for a unit force on link 1 along x (F_K = q n0 with q = ra.y), along y
+        // (q = −ra.x) and a unit scaled moment (q = L₁): F_A = e − F_K, F_B = F_K, so its 1-norm
+        // is |e − q n0|₁ + 2|q| |n0|₁; for link 2 with n1 and ro: F_A = −F_K, F_B = e + F_K.
+        let l1 = self.l1;
         let norm_inv = [
-            col(ra.y * n0, ex, true),
-            col(-ra.x * n0, ey, true),
-            col(l1 * n0, zero, true),
-            col(ro.y * n1, ex, false),
-            col(-ro.x * n1, ey, false),
-            col(l1 * n1, zero, false),
+            (1.0 - ra.y * n0.x).abs() + (ra.y * n0.y).abs() + 2.0 * ra.y.abs() * a0,
+            (ra.x * n0.x).abs() + (1.0 + ra.x * n0.y).abs() + 2.0 * ra.x.abs() * a0,
+            3.0 * l1 * a0,
+            (1.0 + ro.y * n1.x).abs() + (ro.y * n1.y).abs() + 2.0 * ro.y.abs() * a1,
+            (ro.x * n1.x).abs() + (1.0 - ro.x * n1.y).abs() + 2.0 * ro.x.abs() * a1,
+            3.0 * l1 * a1,
         ]
         .into_iter()
         .fold(0.0, f64::max);
