@@ -38,14 +38,5 @@ for rrd in "${files[@]}"; do
     RUST_LOG=error timeout 180 rerun --headless --renderer vulkan --bind 127.0.0.1 --port auto \
         --window-size 1600x900 --screenshot-to "$OUT_DIR/$name.png" "$rrd" >"$OUT_DIR/$name.log" 2>&1 \
         || { echo "viewer failed on $rrd:" >&2; cat "$OUT_DIR/$name.log" >&2; exit 1; }
-    python3 - "$OUT_DIR/$name.png" <<'PY'
-import sys
-from PIL import Image, ImageStat
-img = Image.open(sys.argv[1]).convert("RGB")
-colours = len(img.getcolors(maxcolors=1 << 20) or [])
-spread = sum(ImageStat.Stat(img).stddev) / 3
-if img.width < 1000 or colours < 200 or spread < 10:
-    sys.exit(f"{sys.argv[1]} looks blank: {img.size}, {colours} colours, spread {spread:.1f}")
-print(f"{sys.argv[1]}: {img.size[0]}x{img.size[1]}, {colours} colours, spread {spread:.1f}")
-PY
+    python3 "$(dirname "$0")/png_not_blank.py" "$OUT_DIR/$name.png"
 done

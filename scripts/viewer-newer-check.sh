@@ -189,15 +189,6 @@ finally:
         pass
 PY
     grep -E '^[0-9]+ views|--screenshot-to' "$OUT_DIR/$name.log" || true
-    "$PY" - "$OUT_DIR/$name.png" <<'PY'
-import sys
-from PIL import Image, ImageStat
-img = Image.open(sys.argv[1]).convert("RGB")
-colours = len(img.getcolors(maxcolors=1 << 20) or [])
-spread = sum(ImageStat.Stat(img).stddev) / 3
-if img.width < 1000 or colours < 200 or spread < 10:
-    sys.exit(f"{sys.argv[1]} looks blank: {img.size}, {colours} colours, spread {spread:.1f}")
-print(f"{sys.argv[1]}: {img.size[0]}x{img.size[1]}, {colours} colours, spread {spread:.1f}")
-PY
+    "$PY" "$(dirname "$0")/png_not_blank.py" "$OUT_DIR/$name.png"
 done
 echo "all recordings in $REC_DIR open in Rerun $VERSION; screenshots in $OUT_DIR"

@@ -42,11 +42,7 @@ pub fn parse_variable(spec: &str, base: &Params) -> Result<Variable, InputError>
         return Err(InputError::NotNumeric { field: key.into() });
     };
     let num = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| bad(format!("`{s}` is not a finite number")))
+        crate::sweep::finite(s).ok_or_else(|| bad(format!("`{s}` is not a finite number")))
     };
     let Some((lo, hi)) = range.split_once(':') else {
         return Err(bad("bounds are LO:HI".into()));

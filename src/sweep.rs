@@ -21,6 +21,11 @@ pub struct SweepAxis {
     pub values: Vec<f64>,
 }
 
+/// A finite number of a `--vary` value (whitespace around it allowed).
+pub fn finite(s: &str) -> Option<f64> {
+    s.trim().parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
 /// Parses `key=start:stop:step` (both ends included) or `key=v1,v2,...`.
 pub fn parse_vary(spec: &str) -> Result<SweepAxis, InputError> {
     let bad = |reason: &str| InputError::BadFlag {
@@ -39,13 +44,7 @@ pub fn parse_vary(spec: &str) -> Result<SweepAxis, InputError> {
     {
         return Err(InputError::NotNumeric { field: key.into() });
     }
-    let num = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| bad(&format!("`{s}` is not a finite number")))
-    };
+    let num = |s: &str| finite(s).ok_or_else(|| bad(&format!("`{s}` is not a finite number")));
     let values = if range.contains(':') {
         let parts: Vec<&str> = range.split(':').collect();
         let [a, b, step] = parts[..] else {

@@ -7,6 +7,9 @@ use std::process::{Command, Output};
 
 use kneesim::RecordingFile;
 
+mod common;
+use common::files;
+
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("data/opensim")
@@ -18,18 +21,6 @@ fn kneesim(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("kneesim runs")
-}
-
-fn files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .map(|d| {
-            d.flatten()
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .collect()
-        })
-        .unwrap_or_default();
-    v.sort();
-    v
 }
 
 #[test]

@@ -2,8 +2,10 @@
 //! objective exactly in `kneesim summary --params`, the log does not depend on the number of
 //! threads, and bad input is exit code 2 with a message naming it and no files left behind.
 
-use std::path::Path;
 use std::process::{Command, Output};
+
+mod common;
+use common::files;
 
 fn kneesim(args: &[&str], threads: Option<&str>) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_kneesim"));
@@ -12,18 +14,6 @@ fn kneesim(args: &[&str], threads: Option<&str>) -> Output {
         c.env("RAYON_NUM_THREADS", t);
     }
     c.output().expect("kneesim runs")
-}
-
-fn files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .map(|d| {
-            d.flatten()
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .collect()
-        })
-        .unwrap_or_default();
-    v.sort();
-    v
 }
 
 const VARY: [&str; 6] = [
