@@ -15,7 +15,7 @@ Frames (MODEL.md 1, MOTION.md 1)
      beta = psi - 90 deg about H; the hip is at H_F = (-L_thigh, 0) in F, so a point p of F is at
      p_W = R(beta) (p - H_F) in W.  With psi = 90 deg (the paper's posture) W is F shifted.
 
-Run this file directly (python kneesim_reference.py) to run the self-checks.
+The self-checks run with `python make_fixtures.py --check`.
 """
 
 from __future__ import annotations
@@ -667,7 +667,3 @@ def eq6_check(setup, s):
     tau = J * thdd + 2 * m * r * rd * thd - r * m * g * math.cos(th) - r * fe_t
     return fr, ft, tau
 
-
-if __name__ == "__main__":
-    import make_fixtures
-    make_fixtures.self_checks()
