@@ -587,7 +587,7 @@ pub const LIMITS: &[Limit] = &[
             let samples = TimeGrid::new(duration, t.dt_s).len();
             (samples > MAX_SAMPLES).then(|| format!(
                 "trajectory.dt_s = {} s over {durations} gives {samples} samples, more than the {MAX_SAMPLES} a run may have: \
-                 use dt_s >= {} s or a shorter motion (about 0.5 µs of work and 600 bytes of recording per sample)",
+                 use dt_s >= {} s or a shorter motion",
                 fmt_num(t.dt_s),
                 crate::error::fmt_at_least(duration / (MAX_SAMPLES - 1) as f64 * (1.0 + 1e-9)),
             ))
