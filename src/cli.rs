@@ -17,7 +17,7 @@ use crate::sweep;
 #[derive(Debug, Parser)]
 #[command(name = "kneesim", version, about, long_about = None, propagate_version = true)]
 #[command(
-    after_help = "Exit codes: 0 success, 1 failure while running, 2 invalid input.\n\
+    after_help = "Exit codes: 0 success, 1 failure while running, 2 invalid input, 130 interrupted.\n\
 Examples:\n  kneesim record                      write recordings/{contact,flexion,eta_sweep}.rrd\n  \
 kneesim summary --eta 1.0           the paper's numbers for η = 1 kg/m\n  \
 kneesim params > my.toml            the defaults, every key documented\n  \

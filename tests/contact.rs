@@ -311,8 +311,11 @@ fn the_model3_knee_carries_the_derived_r_into_the_dynamics() {
 }
 
 #[test]
-fn contact_positions_match_the_independent_reference_to_0_01_mm() {
-    // tests/fixtures/reference_contact.csv: an independent Python implementation of MODEL.md §3.
+fn contact_positions_match_the_independent_reference() {
+    // tests/fixtures/reference_contact.csv: an independent Python implementation of MODEL.md §3
+    // (scripts/reference/). Both integrate to a tolerance of about 1e-13: the worst difference
+    // achieved is 5.5e-12 mm in the contact position and 1.7e-13 mm in the derived r.
+    const TOL_MM: f64 = 1e-10;
     let text = include_str!("fixtures/reference_contact.csv");
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
@@ -326,7 +329,7 @@ fn contact_positions_match_the_independent_reference_to_0_01_mm() {
         let s = samples(&models[m - 1], &[th]).remove(0);
         let x: f64 = v[col("contact_x_mm")].parse().expect("x");
         assert!(
-            (s.contact.x - x).abs() < 0.01,
+            (s.contact.x - x).abs() < TOL_MM,
             "model {m} at {}°: {} vs {x}",
             th.to_degrees(),
             s.contact.x
@@ -334,7 +337,7 @@ fn contact_positions_match_the_independent_reference_to_0_01_mm() {
         if m == 3 {
             let r: f64 = v[col("r_derived_mm")].parse().expect("r");
             let ours = models[2].derived_radial(&s.state).expect("calf centre").r;
-            assert!((ours - r).abs() < 0.01, "r at {}°", th.to_degrees());
+            assert!((ours - r).abs() < TOL_MM, "r at {}°", th.to_degrees());
         }
         n += 1;
     }

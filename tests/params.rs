@@ -18,6 +18,7 @@ use std::time::Duration;
 
 use kneesim::error::exit_code;
 use kneesim::knee::KneeModel as _;
+use kneesim::model::FITTING_STEP;
 use kneesim::params::{
     Assembly, Bound, Field, Init, Kind, KneeSign, LIMITS, RENAMED, RSource, SPEC, TrajectoryParams,
     Value, field, resolve_key,
@@ -168,14 +169,17 @@ fn between<'a>(s: &'a str, start: &str, end: &str) -> &'a str {
     &s[i..i + j]
 }
 
-/// A posture as the errors print it: "θ = 7.168° (t = 0.3900 s) with the BJK knee".
-fn parse_posture(posture: &str) -> (f64, f64, String) {
+/// A posture as the errors print it: "θ = 7.168° (t = 0.3900 s) with the BJK knee", or on the
+/// fitting path (no time): "θ = 0.873° with the BJK knee, on the way from the fitting posture …".
+fn parse_posture(posture: &str) -> (f64, Option<f64>, String) {
     let theta = between(posture, "θ = ", "°")
         .parse()
         .expect("θ is a number");
-    let t = between(posture, "(t = ", " s)")
-        .parse()
-        .expect("t is a number");
+    let t = posture.contains("(t = ").then(|| {
+        between(posture, "(t = ", " s)")
+            .parse()
+            .expect("t is a number")
+    });
     let knee = between(posture, "with the ", " knee").to_owned();
     (theta, t, knee)
 }
@@ -1732,6 +1736,8 @@ mod geometry {
             "{posture}"
         );
         assert!(ao_m > max_m, "{e}");
+        // The property test's re-derivation of the posture on the fitting path agrees.
+        super::check_rejection(&params(&set), &e).expect("the fitting-path posture re-derives");
         // The samples themselves are reachable: a fitting at θ_start runs.
         let mut ok = params(&set);
         ok.exo.theta_align_deg = None;
@@ -1764,6 +1770,7 @@ mod geometry {
         assert!(!(*min_m..=*max_m).contains(ao_m), "{msg}");
 
         let (theta_deg, t, knee) = parse_posture(posture);
+        let t = t.expect("a sample of the motion, with its time");
         assert_eq!(
             knee, "BJK",
             "the PJ keeps |AO| ≤ L1 + r by the triangle inequality"
@@ -1985,6 +1992,7 @@ mod geometry {
         assert!((l2_m - l2).abs() < 1e-12, "L2 {l2_m} vs {l2}");
         assert!((min_m - (l2 - l1).abs()).abs() < 1e-12 && (max_m - (l1 + l2)).abs() < 1e-12);
         let (_, t, knee) = parse_posture(posture);
+        let t = t.expect("a sample of the motion, with its time");
         assert_eq!(knee, "BJK");
         let times = grid_times(&p.trajectory);
         let i = times
@@ -3590,16 +3598,47 @@ fn check_rejection(p: &Params, e: &InputError) -> Result<(), TestCaseError> {
             prop_assert!((min_m - (l1_m - l2_m).abs()).abs() < 1e-12);
             prop_assert!((max_m - (l1_m + l2_m)).abs() < 1e-12);
             prop_assert!(!(*min_m..=*max_m).contains(ao_m), "{}", e);
-            let (_, time, knee) = parse_posture(posture);
-            // The posture's time is printed to 0.1 ms: re-derive where that picks one sample.
-            let grid = TimeGrid::new(t.duration_s(), t.dt_s);
-            if grid.dt() > 2e-4 {
-                let times = grid_times(t);
-                let ti = *times
-                    .iter()
-                    .min_by(|a, b| (*a - time).abs().total_cmp(&(*b - time).abs()))
-                    .unwrap();
-                let theta = trapezoid_theta(t, ti);
+            let (theta_deg, time, knee) = parse_posture(posture);
+            let theta = match time {
+                // The posture's time is printed to 0.1 ms: re-derive where that picks one sample.
+                Some(time) => {
+                    let grid = TimeGrid::new(t.duration_s(), t.dt_s);
+                    (grid.dt() > 2e-4).then(|| {
+                        let times = grid_times(t);
+                        let ti = *times
+                            .iter()
+                            .min_by(|a, b| (*a - time).abs().total_cmp(&(*b - time).abs()))
+                            .unwrap();
+                        trapezoid_theta(t, ti)
+                    })
+                }
+                // On the fitting path θ_align → θ(0), in equal steps of at most FITTING_STEP
+                // (MOTION.md §2): the printed angle (to 0.001°) picks one step.
+                None => {
+                    prop_assert!(
+                        posture.contains("exo.theta_align_deg"),
+                        "a posture without time must be on the fitting path: {}",
+                        e
+                    );
+                    let (a, b) = (theta_align_rad(p), trapezoid_theta(t, 0.0));
+                    let steps = ((b - a).abs() / FITTING_STEP).ceil().max(1.0) as usize;
+                    let theta = (0..=steps)
+                        .map(|j| a + (b - a) * j as f64 / steps as f64)
+                        .min_by(|x, y| {
+                            let d = |v: f64| (v.to_degrees() - theta_deg).abs();
+                            d(*x).total_cmp(&d(*y))
+                        })
+                        .unwrap();
+                    prop_assert!(
+                        (theta.to_degrees() - theta_deg).abs() <= 5e-4 + 1e-9,
+                        "θ = {}° is not on the fitting path: {}",
+                        theta_deg,
+                        e
+                    );
+                    Some(theta)
+                }
+            };
+            if let Some(theta) = theta {
                 let (r, l2) = match (knee.as_str(), pj_r) {
                     ("PJ", Some(r)) => (Some(r), pj_l2),
                     ("PJ", None) if eq8 => (Some(bjk_align), pj_l2),
@@ -3829,6 +3868,9 @@ fn plausible_case(
                     field.clone()
                 }
                 InputError::Limit { keys, .. } => format!("limit {}", keys[0]),
+                InputError::Unreachable { posture, .. } if !posture.contains("(t = ") => {
+                    "Unreachable on the fitting path".into()
+                }
                 other => format!("{other:?}")
                     .split([' ', '{'])
                     .next()
