@@ -14,6 +14,9 @@ use kneesim::recording::{Out, RecordingKind, check_size, check_sweep_size, write
 use kneesim::{InputError, Model, Params, RecordingFile, RunError};
 use tempfile::TempDir;
 
+mod common;
+use common::files;
+
 // ---------------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------------
@@ -71,16 +74,6 @@ fn leftovers(root: &Path) -> Vec<PathBuf> {
         }
     }
     found
-}
-
-/// Every file name in `dir` (hidden ones included), sorted.
-fn file_names(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("readable directory")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 /// Asserts exit code 2, every fragment in stderr, and nothing written under `root`.
@@ -298,7 +291,7 @@ mod invalid_input {
             ],
         );
         assert_invalid_input(&o, &["output directory", "blocker/out"], tmp.path());
-        let mut names = file_names(tmp.path());
+        let mut names = files(tmp.path());
         names.retain(|n| n != "out");
         assert_eq!(names, ["blocker"]);
     }
@@ -485,7 +478,7 @@ fn write_failure_is_exit_1_and_leaves_nothing_partial() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("flexion.rrd"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    assert_eq!(file_names(&out), ["contact.rrd", "flexion.rrd"]);
+    assert_eq!(files(&out), ["contact.rrd", "flexion.rrd"]);
     assert!(
         out.join("flexion.rrd").is_dir(),
         "the directory is left alone"
@@ -534,7 +527,7 @@ fn params_prints_the_defaults() {
     expected.exo.eta_kg_per_m = 1.0;
     expected.trajectory.dt_s = 0.002;
     assert_eq!(Params::from_toml_str(&stdout(&o)).expect("TOML"), expected);
-    assert!(file_names(tmp.path()).is_empty(), "params writes no files");
+    assert!(files(tmp.path()).is_empty(), "params writes no files");
 }
 
 /// `kneesim params` for parameters that validate but build no model (the exoskeleton cannot
@@ -580,8 +573,8 @@ fn record_flexion() {
         ],
     );
     assert_success(&o);
-    assert_eq!(file_names(&out), ["flexion.rrd"]);
-    assert_eq!(file_names(tmp.path()), ["out"]);
+    assert_eq!(files(&out), ["flexion.rrd"]);
+    assert_eq!(files(tmp.path()), ["out"]);
     let file = RecordingFile::open(out.join("flexion.rrd")).expect("readable");
     let theta = file.series("trajectory/theta").expect("θ series");
     assert_eq!(theta.len(), 201);
@@ -608,8 +601,8 @@ fn record_with_csv_export() {
         ],
     );
     assert_success(&o);
-    assert_eq!(file_names(&tmp.path().join("out")), ["contact.rrd"]);
-    assert_eq!(file_names(&tmp.path().join("csv")), ["contact.csv"]);
+    assert_eq!(files(&tmp.path().join("out")), ["contact.rrd"]);
+    assert_eq!(files(&tmp.path().join("csv")), ["contact.csv"]);
     let text = std::fs::read_to_string(tmp.path().join("csv/contact.csv")).unwrap();
     let mut lines = text.lines();
     assert_eq!(
@@ -659,7 +652,7 @@ fn sweep_writes_recording_and_csv() {
         ],
     );
     assert_success(&o);
-    assert_eq!(file_names(&out), ["sweep.csv", "sweep.rrd"]);
+    assert_eq!(files(&out), ["sweep.csv", "sweep.rrd"]);
     let text = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     let (header, rows) = csv_rows(&text);
     assert_eq!(&header[..2], ["run", "exo.eta_kg_per_m"]);
@@ -689,6 +682,7 @@ fn sweep_writes_recording_and_csv() {
     }
     let file = RecordingFile::open(out.join("sweep.rrd")).expect("readable");
     assert!(file.text("parameters").unwrap().contains("eta=0:1:0.5"));
+    assert!(common::assert_blueprint_matches(&out.join("sweep.rrd")) > 3);
 }
 
 /// Shards 1/2 and 2/2 concatenated are the unsharded CSV; shard 3/2 is invalid input.
@@ -713,7 +707,7 @@ fn sweep_shards_concatenate_to_the_whole() {
     run(&["--out-dir", "shards", "--shard", "1/2"]);
     run(&["--out-dir", "shards", "--shard", "2/2"]);
     assert_eq!(
-        file_names(&tmp.path().join("shards")),
+        files(&tmp.path().join("shards")),
         [
             "sweep.shard-1-of-2.csv",
             "sweep.shard-1-of-2.rrd",
@@ -883,18 +877,14 @@ mod writes {
             "{e}"
         );
         assert_eq!(kneesim::error::exit_code(&anyhow::Error::from(e)), 1);
-        assert!(
-            file_names(tmp.path()).is_empty(),
-            "{:?}",
-            file_names(tmp.path())
-        );
+        assert!(files(tmp.path()).is_empty(), "{:?}", files(tmp.path()));
 
         std::fs::write(tmp.path().join("x.rrd"), "old").unwrap();
         let r = write_atomically(tmp.path(), "x.rrd", 1, |_: &Out| -> anyhow::Result<()> {
             anyhow::bail!("boom")
         });
         assert!(r.is_err());
-        assert_eq!(file_names(tmp.path()), ["x.rrd"]);
+        assert_eq!(files(tmp.path()), ["x.rrd"]);
         assert_eq!(
             std::fs::read_to_string(tmp.path().join("x.rrd")).unwrap(),
             "old"
@@ -912,7 +902,7 @@ mod writes {
         })
         .expect("written");
         assert_eq!((path, value), (tmp.path().join("x.rrd"), 42));
-        assert_eq!(file_names(tmp.path()), ["x.rrd"]);
+        assert_eq!(files(tmp.path()), ["x.rrd"]);
         let text = RecordingFile::open(tmp.path().join("x.rrd"))
             .and_then(|f| f.text("note"))
             .expect("readable");
@@ -929,11 +919,7 @@ mod writes {
                 .log_static("note", &rerun::TextDocument::new("lost"))
                 .unwrap();
         }
-        assert!(
-            file_names(tmp.path()).is_empty(),
-            "{:?}",
-            file_names(tmp.path())
-        );
+        assert!(files(tmp.path()).is_empty(), "{:?}", files(tmp.path()));
     }
 
     /// `write_recordings` writes exactly the recordings asked for, each holding the
@@ -958,7 +944,7 @@ mod writes {
                 &tmp.path().join("flexion.rrd")
             ]
         );
-        assert_eq!(file_names(tmp.path()), ["contact.rrd", "flexion.rrd"]);
+        assert_eq!(files(tmp.path()), ["contact.rrd", "flexion.rrd"]);
         for (path, captured) in &written {
             let file = RecordingFile::open(path).expect("readable");
             assert_eq!(embedded_params(&file), p);
@@ -995,7 +981,7 @@ mod writes {
         .expect_err("no directory");
         assert!(matches!(e, RunError::Output { .. }), "{e:?}");
         assert_eq!(kneesim::error::exit_code(&anyhow::Error::from(e)), 1);
-        assert!(file_names(tmp.path()).is_empty());
+        assert!(files(tmp.path()).is_empty());
     }
 
     /// The parameters a recording embeds are the field values of the spec, key by key.

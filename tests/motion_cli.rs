@@ -8,7 +8,7 @@ use std::process::{Command, Output};
 use kneesim::RecordingFile;
 
 mod common;
-use common::files;
+use common::{assert_blueprint_matches, files};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -72,16 +72,7 @@ fn the_walking_trial_records_every_declared_entity_and_no_nan() {
     for e in &present {
         assert!(declared.contains(e), "{e} is not declared");
     }
-    for (origin, queries) in
-        RecordingFile::blueprint_views(dir.path().join("subject01_walk1_ik.rrd")).unwrap()
-    {
-        for q in queries {
-            assert!(
-                kneesim::query_matches(&q, &present) > 0,
-                "`{q}` (origin {origin}) matches nothing"
-            );
-        }
-    }
+    assert!(assert_blueprint_matches(&dir.path().join("subject01_walk1_ik.rrd")) > 5);
     let mut n = 0;
     for (entity, (components, timelines)) in f.schema() {
         if components.contains("Scalars:scalars") && timelines.contains("time") {

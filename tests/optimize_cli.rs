@@ -5,7 +5,7 @@
 use std::process::{Command, Output};
 
 mod common;
-use common::files;
+use common::{assert_blueprint_matches, files};
 
 fn kneesim(args: &[&str], threads: Option<&str>) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_kneesim"));
@@ -46,15 +46,7 @@ fn the_best_design_file_reproduces_the_objective_exactly() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(files(dir.path()), ["o.csv", "o.rrd", "o.toml"]);
     let rrd = dir.path().join("o.rrd");
-    let entities = kneesim::RecordingFile::open(&rrd).unwrap().entities();
-    for (origin, queries) in kneesim::RecordingFile::blueprint_views(&rrd).unwrap() {
-        for q in queries {
-            assert!(
-                kneesim::query_matches(&q, &entities) > 0,
-                "`{q}` (origin {origin}) matches nothing"
-            );
-        }
-    }
+    assert!(assert_blueprint_matches(&rrd) > 5);
     let out = String::from_utf8_lossy(&o.stdout);
     let best = out
         .split(" -> best ")
