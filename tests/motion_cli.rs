@@ -8,7 +8,7 @@ use std::process::{Command, Output};
 use kneesim::RecordingFile;
 
 mod common;
-use common::{assert_blueprint_matches, files};
+use common::{assert_blueprint_matches, assert_time_series_finite, files};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -73,19 +73,7 @@ fn the_walking_trial_records_every_declared_entity_and_no_nan() {
         assert!(declared.contains(e), "{e} is not declared");
     }
     assert!(assert_blueprint_matches(&dir.path().join("subject01_walk1_ik.rrd")) > 5);
-    let mut n = 0;
-    for (entity, (components, timelines)) in f.schema() {
-        if components.contains("Scalars:scalars") && timelines.contains("time") {
-            for row in f.series(&entity).expect("series") {
-                assert!(
-                    row.value.is_finite() && row.time.is_finite(),
-                    "{entity} at {}",
-                    row.time
-                );
-                n += 1;
-            }
-        }
-    }
+    let n = assert_time_series_finite(&f, "walking");
     assert!(n > 30_000, "{n} values");
     // Stance samples have no loads; θ, ψ and the stance indicator are on every sample.
     let loads = f.series("forces/f_r/bjk/exo").unwrap();

@@ -14,6 +14,8 @@ use kneesim::app::write_recordings;
 use kneesim::recording::RecordingKind;
 use kneesim::{Model, Params, RecordingFile, nearest_theta, nearest_time, round_sig};
 
+mod common;
+
 /// Significant digits kept in the snapshots.
 const DIGITS: usize = 6;
 
@@ -262,29 +264,8 @@ fn the_declared_schema_matches_the_files() {
 fn every_blueprint_query_matches_a_logged_entity() {
     // A view whose query matches nothing would open as an empty plot, silently.
     for kind in RecordingKind::ALL {
-        let path = default_dir().join(kind.file_name());
-        let entities = open(default_dir(), kind.file_name()).entities();
-        let views = RecordingFile::blueprint_views(&path).expect("a blueprint");
-        assert!(
-            views.len() > 5,
-            "{}: {} views",
-            kind.file_name(),
-            views.len()
-        );
-        for (origin, queries) in views {
-            assert!(
-                !queries.is_empty(),
-                "{}: a view of {origin} without queries",
-                kind.file_name()
-            );
-            for q in queries {
-                assert!(
-                    kneesim::query_matches(&q, &entities) > 0,
-                    "{}: the query `{q}` (origin `{origin}`) matches no entity",
-                    kind.file_name()
-                );
-            }
-        }
+        let views = common::assert_blueprint_matches(&default_dir().join(kind.file_name()));
+        assert!(views > 5, "{}: {views} views", kind.file_name());
     }
 }
 
@@ -302,20 +283,7 @@ fn a_query_that_matches_nothing_is_caught() {
 #[test]
 fn no_recording_holds_nan_or_infinity() {
     for name in ["contact.rrd", "flexion.rrd", "eta_sweep.rrd"] {
-        let f = open(default_dir(), name);
-        let mut n = 0;
-        for (entity, (components, timelines)) in f.schema() {
-            if components.contains("Scalars:scalars") && timelines.contains("time") {
-                for row in f.series(&entity).expect("series") {
-                    assert!(
-                        row.value.is_finite() && row.time.is_finite(),
-                        "{name}: {entity} at t = {}",
-                        row.time
-                    );
-                    n += 1;
-                }
-            }
-        }
+        let n = common::assert_time_series_finite(&open(default_dir(), name), name);
         assert!(n > 1000, "{name}: only {n} values");
     }
 }

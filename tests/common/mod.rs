@@ -3,6 +3,7 @@
 use std::path::Path;
 
 /// The names of the files in `dir`, sorted (empty if it does not exist).
+#[allow(dead_code)] // not every test crate uses every helper
 pub fn files(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .map(|d| {
@@ -16,22 +17,45 @@ pub fn files(dir: &Path) -> Vec<String> {
 }
 
 /// Every query of every blueprint view in `rrd` matches an entity logged in it (a query that
-/// matches nothing opens as an empty plot, silently). Returns the number of queries.
+/// matches nothing opens as an empty plot, silently). Returns the number of views.
 #[allow(dead_code)] // not every test crate uses every helper
 pub fn assert_blueprint_matches(rrd: &Path) -> usize {
     let entities = kneesim::RecordingFile::open(rrd)
         .unwrap_or_else(|e| panic!("{}: {e}", rrd.display()))
         .entities();
-    let mut n = 0;
-    for (origin, queries) in kneesim::RecordingFile::blueprint_views(rrd).expect("a blueprint") {
-        assert!(!queries.is_empty(), "a view of {origin} without queries");
+    let views = kneesim::RecordingFile::blueprint_views(rrd).expect("a blueprint");
+    for (origin, queries) in &views {
+        assert!(
+            !queries.is_empty(),
+            "{}: a view of {origin} without queries",
+            rrd.display()
+        );
         for q in queries {
             assert!(
-                kneesim::query_matches(&q, &entities) > 0,
-                "{}: `{q}` (origin {origin}) matches nothing",
+                kneesim::query_matches(q, &entities) > 0,
+                "{}: the query `{q}` (origin `{origin}`) matches no entity",
                 rrd.display()
             );
-            n += 1;
+        }
+    }
+    views.len()
+}
+
+/// Checks that every value and time of every per-sample series (Scalars on the `time` timeline)
+/// in `f` is finite; returns how many values there are.
+#[allow(dead_code)] // not every test crate uses every helper
+pub fn assert_time_series_finite(f: &kneesim::RecordingFile, name: &str) -> usize {
+    let mut n = 0;
+    for (entity, (components, timelines)) in f.schema() {
+        if components.contains("Scalars:scalars") && timelines.contains("time") {
+            for row in f.series(&entity).expect("series") {
+                assert!(
+                    row.value.is_finite() && row.time.is_finite(),
+                    "{name}: {entity} at t = {}",
+                    row.time
+                );
+                n += 1;
+            }
         }
     }
     n
