@@ -330,3 +330,31 @@ proptest! {
         }
     }
 }
+
+/// The optimiser's one-knee evaluation (`summarise_knee`) is the full run's summary of that
+/// knee, stance included: K follows by continuity through stance samples too, whose loads
+/// both leave out.
+#[test]
+fn the_one_knee_summary_equals_the_full_runs_through_stance() {
+    // A design (within the README's optimisation bounds) whose K, skipped over stance, would
+    // land on the other branch after it.
+    let m = walking(|p| {
+        p.exo.anchor_y_m = -0.04;
+        p.exo.knee_offset_y_m = -0.02;
+        p.exo.calf_pin_u_m = -0.1;
+        p.exo.theta_align_deg = Some(0.0);
+    })
+    .expect("valid");
+    let full = FlexionRun::with_options(&m, RunOptions::FAST)
+        .unwrap()
+        .summarise()
+        .unwrap();
+    assert!(full.stance_samples > 700, "{}", full.stance_samples);
+    for c in kneesim::KneeCase::ALL {
+        let one = FlexionRun::with_options(&m, RunOptions::FAST)
+            .unwrap()
+            .summarise_knee(c)
+            .unwrap();
+        assert_eq!(&one, full.case(c), "{c:?}");
+    }
+}

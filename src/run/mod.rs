@@ -250,7 +250,8 @@ impl<'m> FlexionRun<'m> {
     }
 
     /// The summary of one knee over the whole run, computing that knee only (the optimiser's
-    /// evaluation): the same summariser as [`FlexionRun::summarise`]; stance samples left out.
+    /// evaluation): the same summariser as [`FlexionRun::summarise`]. Stance samples are
+    /// computed (K follows by continuity through them) and left out of the summary.
     pub fn summarise_knee(mut self, case: KneeCase) -> Result<CaseSummary, RunError> {
         let m = self.model;
         let mut sum = CaseSummary::default();
@@ -261,10 +262,10 @@ impl<'m> FlexionRun<'m> {
             }
             let motion = m.motion_at(self.next);
             self.next += 1;
+            let c = self.knee_step(case, &motion)?;
             if m.motion.stance_at(motion.t) == Some(true) {
                 continue;
             }
-            let c = self.knee_step(case, &motion)?;
             sum.add(&c, motion.theta, *r0.get_or_insert(c.knee.r), after_done);
             after_done |= motion.theta > ZERO_TOL;
         }
