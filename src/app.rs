@@ -29,7 +29,7 @@ pub fn write_recordings(
         let out = Out::create(
             dir,
             kind.file_name(),
-            recording::recording_id(model, kind),
+            recording::recording_id(model, kind.file_name()),
             capture,
         )?;
         match kind {
@@ -37,12 +37,7 @@ pub fn write_recordings(
                 let results = model.contact.results()?;
                 contact::write(&out, model, &results).map_err(|e| out.error(format!("{e:#}")))?;
             }
-            RecordingKind::Flexion => {
-                let snapshots = flexion_snapshots(model)?;
-                let mut w = FlexionWriter::new(&out, model, &snapshots)
-                    .map_err(|e| out.error(format!("{e:#}")))?;
-                drive(FlexionRun::new(model, true)?, &mut [&mut w])?;
-            }
+            RecordingKind::Flexion => write_flexion(&out, model)?,
             RecordingKind::EtaSweep => {
                 let points = sweep::grid(&[SweepAxis {
                     key: "exo.eta_kg_per_m",
@@ -69,26 +64,28 @@ pub fn write_motion_recording(
     capture: bool,
 ) -> Result<(PathBuf, Vec<CapturedRow>), RunError> {
     let file = format!("{name}.rrd");
-    let out = Out::create(
-        dir,
-        &file,
-        recording::motion_recording_id(model, &file),
-        capture,
-    )?;
+    let out = Out::create(dir, &file, recording::recording_id(model, &file), capture)?;
+    write_flexion(&out, model)?;
+    out.finish()
+}
+
+/// flexion.rrd's layout in `out` (the trapezoid's or a measured motion's): the writer, then
+/// the run it asks for.
+fn write_flexion(out: &Out, model: &Model) -> Result<(), RunError> {
     let snapshots = flexion_snapshots(model)?;
     let mut w =
-        FlexionWriter::new(&out, model, &snapshots).map_err(|e| out.error(format!("{e:#}")))?;
-    drive(FlexionRun::new(model, true)?, &mut [&mut w])?;
-    out.finish()
+        FlexionWriter::new(out, model, &snapshots).map_err(|e| out.error(format!("{e:#}")))?;
+    drive_writer(model, &mut w)
+}
+
+/// Runs `model` as `w` asks for ([`FlexionWriter::run_options`]), feeding `w`.
+fn drive_writer(model: &Model, w: &mut FlexionWriter) -> Result<(), RunError> {
+    drive(FlexionRun::with_options(model, w.run_options())?, &mut [w]).map(drop)
 }
 
 /// Model 3's outline snapshots within the trajectory's range (for the condyle scene).
 fn flexion_snapshots(model: &Model) -> Result<Vec<crate::contact::Snapshot>, InputError> {
-    let (lo, hi) = (0..model.grid.len())
-        .map(|i| model.motion_at(i).theta)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
-            (a.min(t), b.max(t))
-        });
+    let (lo, hi) = model.theta_range;
     let angles: Vec<f64> = model
         .contact
         .snapshots
@@ -213,12 +210,8 @@ pub fn write_optimisation(
     ))
     .ok();
     let best = Model::new(result.best_params.clone())?;
-    let out = Out::create(
-        dir,
-        &format!("{name}.rrd"),
-        recording::motion_recording_id(&best, name),
-        false,
-    )?;
+    let file = format!("{name}.rrd");
+    let out = Out::create(dir, &file, recording::recording_id(&best, &file), false)?;
     // An infeasible initial design (no start found there) is shown as the best one's.
     let initial = initial.unwrap_or_else(|| best.clone());
     recording::optimize::write(
@@ -227,6 +220,7 @@ pub fn write_optimisation(
         result,
         [&initial, &best],
         &format!("{commented}{}", result.best_params.to_toml_string()),
+        drive_writer,
     )?;
     let (rrd_path, _) = out.finish()?;
     Ok([toml_path, csv_path, rrd_path])

@@ -8,9 +8,9 @@
 //! a = p̈ + 2β̇ J ṗ + β̈ J (p − H_F) − β̇² (p − H_F), with J the +90° rotation, and gravity
 //! (0, −g) of W turns into F as R(−β)(0, −g).
 
-use nalgebra::Vector2;
+use nalgebra::{Matrix2, Vector2};
 
-use crate::planar::{perp, rotation};
+use crate::planar::perp;
 
 /// The thigh's motion at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,8 +95,9 @@ impl Thigh {
         Vector2::new(-mass_times_g * s, -mass_times_g * c)
     }
 
-    /// A point of F in W: R(β)(p − H_F).
+    /// A point of F in W: R(β)(p − H_F) (with the cached sin β, cos β).
     pub fn to_world(&self, p: Vector2<f64>) -> Vector2<f64> {
-        rotation(self.beta) * (p - self.hip)
+        let (s, c) = self.sin_cos;
+        Matrix2::new(c, -s, s, c) * (p - self.hip)
     }
 }

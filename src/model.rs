@@ -141,6 +141,8 @@ pub struct Model {
     /// θ(t), ψ(t): the trapezoid or a measured motion.
     pub motion: MotionSource,
     pub grid: TimeGrid,
+    /// The smallest and largest θ of the motion on its grid [rad] (the trapezoid's ends).
+    pub theta_range: (f64, f64),
     pub calf: Calf,
     pub knees: PerKnee<Knee>,
     /// Fitted dyad per knee (L₂ = |B_fit − K_fit| with that knee's O at θ_align).
@@ -501,6 +503,7 @@ impl Model {
             eq8_mm: Polynomial::new(params.knee.eq8_mm.clone()),
         };
         let model = Self {
+            theta_range: (lo, hi),
             eta_sweep: params.eta_sweep.values(),
             recording: RecordingSettings {
                 scene_dt: params.recording.scene_dt_s,

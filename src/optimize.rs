@@ -268,11 +268,8 @@ const PENALTY: f64 = 1e12;
 
 /// The parameters of a design.
 pub fn design_params(base: &Params, vars: &[Variable], x: &[f64]) -> Params {
-    let mut p = base.clone();
-    for (v, x) in vars.iter().zip(x) {
-        p.set_f64(v.key, *x).expect("numeric key");
-    }
-    p
+    base.with_f64(vars.iter().map(|v| v.key).zip(x.iter().copied()))
+        .expect("the variables are numeric keys (OptimizeRequest::new)")
 }
 
 /// What one evaluation gives: the objective (None where infeasible), why it is infeasible, and

@@ -166,16 +166,7 @@ pub fn paper_series() -> Vec<Series> {
                     style::case_width(exo),
                 );
                 v.push(series(path, look, unit, Plot::Load(j), move |s| {
-                    // The model has no foot contact: no loads in stance (MOTION.md §5).
-                    if s.stance == Some(true) {
-                        return None;
-                    }
-                    let cs = s.case(c);
-                    if exo {
-                        cs.exo.as_ref().ok().map(|e| get(&e.loads))
-                    } else {
-                        Some(get(&cs.no_exo))
-                    }
+                    s.loads(c, exo).map(|l| get(&l))
                 }));
             }
         }

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use crate::dynamics::LOAD_COMPONENTS;
 use crate::error::{InputError, RunError};
-use crate::knee::PerKnee;
+use crate::knee::{KneeCase, PerKnee};
 use crate::model::Model;
 use crate::params::{Params, resolve_key};
 use crate::run::{Exporter, FlexionRun, FlexionSample, FlexionSummary, drive};
@@ -146,12 +146,10 @@ impl Exporter<[FlexionSample]> for Curves {
         for s in chunk {
             self.t.push(s.motion.t);
             self.theta.push(s.motion.theta);
-            // The model has no foot contact: stance samples have no loads (MOTION.md §5).
-            let in_stance = s.stance == Some(true);
-            for (case, c) in s.cases.iter() {
-                let exo = c.exo.as_ref().ok().filter(|_| !in_stance);
+            for case in KneeCase::ALL {
+                let loads = s.loads(case, true);
                 for (j, (_, _, f)) in LOAD_COMPONENTS.iter().enumerate() {
-                    self.loads[case][j].push(exo.map(|e| f(&e.loads)));
+                    self.loads[case][j].push(loads.map(|l| f(&l)));
                 }
             }
         }
@@ -169,11 +167,7 @@ pub struct PointResult {
 
 /// The parameters of one point: `base` with the point's values set.
 pub fn point_params(base: &Params, p: &SweepPoint) -> Result<Params, InputError> {
-    let mut params = base.clone();
-    for (k, v) in &p.assignments {
-        params.set_f64(k, *v)?;
-    }
-    Ok(params)
+    base.with_f64(p.assignments.iter().copied())
 }
 
 /// Builds and validates the model of every point before any work starts (a measured motion is

@@ -487,7 +487,7 @@ pub fn roll_slide_ratios(samples: &[ContactSample]) -> Vec<Option<f64>> {
 }
 
 /// One element of [`roll_slide_ratios`].
-pub fn roll_slide_ratio_at(samples: &[ContactSample], i: usize) -> Option<f64> {
+fn roll_slide_ratio_at(samples: &[ContactSample], i: usize) -> Option<f64> {
     let flips = |a: usize, b: usize| samples[a].ds_slide.signum() != samples[b].ds_slide.signum();
     let near_flip = (i > 0 && flips(i - 1, i)) || (i + 1 < samples.len() && flips(i, i + 1));
     if near_flip {

@@ -378,4 +378,17 @@ impl Params {
         (f.set)(self, Value::Float(v));
         Ok(())
     }
+
+    /// A copy with numeric keys set to values ([`Params::set_f64`] each): a sweep's point, a
+    /// design of the optimiser.
+    pub fn with_f64<'k>(
+        &self,
+        values: impl IntoIterator<Item = (&'k str, f64)>,
+    ) -> Result<Params, InputError> {
+        let mut p = self.clone();
+        for (key, v) in values {
+            p.set_f64(key, v)?;
+        }
+        Ok(p)
+    }
 }

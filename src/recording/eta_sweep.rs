@@ -177,10 +177,9 @@ impl<'a> EtaSweepWriter<'a> {
         let tl = Timelines::from_samples(chunk.iter().map(|s| (s.motion.t, s.motion.theta)));
         for (load, _, get) in LOADS {
             for c in KneeCase::ALL {
-                // No loads in stance (MOTION.md §5), as in the motion's own recording.
                 let values: Vec<Option<f64>> = chunk
                     .iter()
-                    .map(|s| (s.stance != Some(true)).then(|| get(&s.case(c).no_exo)))
+                    .map(|s| s.loads(c, false).map(|l| get(&l)))
                     .collect();
                 self.out
                     .series(&format!("{}/no_exo", curve_root(load, c)), &tl, &values)?;

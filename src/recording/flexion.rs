@@ -327,8 +327,7 @@ impl<'a> FlexionWriter<'a> {
                 SceneFrame::World
             }
         };
-        let mut w = Self::part_of(out, model, "")?;
-        w.standalone = true;
+        let mut w = Self::build(out, model, "", true)?;
         w.frame = frame;
         for c in KneeCase::ALL {
             log_leg_static(rec, SCENE, model, c, frame)?;
@@ -345,17 +344,35 @@ impl<'a> FlexionWriter<'a> {
 
     /// The series and the leg scenes (in the femur frame) of one run under `prefix`
     /// (`initial/`, `best/`), inside a file another writer owns: no parameters, no condyle, no
-    /// blueprint. Such runs do not follow the condyle: no v_roll, v_slide.
+    /// blueprint. Such runs do not follow the condyle ([`FlexionWriter::run_options`]): no
+    /// v_roll, v_slide.
     pub fn part_of(out: &'a Out, model: &'a Model, prefix: &str) -> anyhow::Result<Self> {
+        Self::build(out, model, prefix, false)
+    }
+
+    /// What the run fed to this writer computes: the condyle only for a file of its own.
+    pub fn run_options(&self) -> crate::run::RunOptions {
+        crate::run::RunOptions {
+            condyle: self.standalone,
+            checks: true,
+        }
+    }
+
+    fn build(
+        out: &'a Out,
+        model: &'a Model,
+        prefix: &str,
+        standalone: bool,
+    ) -> anyhow::Result<Self> {
         let mut series = crate::series::flexion_series(model);
-        if !prefix.is_empty() {
+        if !standalone {
             series.retain(|s| s.plot != crate::series::Plot::ContactSpeeds);
         }
         for s in series.iter_mut() {
             s.path = format!("{prefix}{}", s.path);
             style_series(&out.rec, &s.path, &s.name, s.colour, s.width)?;
         }
-        if !prefix.is_empty() {
+        if !standalone {
             for c in KneeCase::ALL {
                 log_leg_static(
                     &out.rec,
@@ -370,7 +387,7 @@ impl<'a> FlexionWriter<'a> {
             out,
             model,
             prefix: prefix.to_owned(),
-            standalone: false,
+            standalone,
             frame: SceneFrame::Femur,
             series,
             stride: crate::run::scene_stride(model),

@@ -29,7 +29,6 @@ use crate::output::Partial;
 /// The program version embedded in every recording.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
-/// Rerun application id of all recordings.
 /// The application id of a file: `kneesim-<name>`, the file name without `.rrd` and without a
 /// shard's `.shard-I-of-N` (the shards of a sweep share it, so that they merge). A viewer keeps
 /// one blueprint per application id: with one id per file, several files opened in one viewer
@@ -153,7 +152,9 @@ impl Out {
         capture: bool,
     ) -> Result<Self, RunError> {
         let partial = Partial::new(dir, name)?;
-        let id = rerun::ApplicationId::try_new(app_id(name)).map_err(|e| output_error(name, e))?;
+        let app_id = app_id(name);
+        let id =
+            rerun::ApplicationId::try_new(app_id.clone()).map_err(|e| output_error(name, e))?;
         let rec = RecordingStreamBuilder::new(id)
             .recording_id(format!("kneesim-{recording_id:016x}"))
             .save(partial.path())
@@ -161,7 +162,7 @@ impl Out {
         Ok(Self {
             rec,
             name: name.to_owned(),
-            app_id: app_id(name),
+            app_id,
             partial,
             capture: capture.then(|| RefCell::new(Vec::new())),
         })
@@ -400,14 +401,10 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
-/// Recording id of one of `kneesim record`'s files: the parameters and the file name.
-pub fn recording_id(model: &Model, kind: RecordingKind) -> u64 {
-    fnv1a(model.params().to_toml_string().as_bytes()) ^ fnv1a(kind.file_name().as_bytes())
-}
-
-/// Recording id of a measured motion's recording.
-pub fn motion_recording_id(model: &Model, name: &str) -> u64 {
-    fnv1a(model.params().to_toml_string().as_bytes()) ^ fnv1a(name.as_bytes())
+/// Recording id of the file `file_name` written from `model`: the same parameters and file
+/// give the same id.
+pub fn recording_id(model: &Model, file_name: &str) -> u64 {
+    fnv1a(model.params().to_toml_string().as_bytes()) ^ fnv1a(file_name.as_bytes())
 }
 
 /// Recording id of a sweep: the same for every shard, so merged shards form one recording.

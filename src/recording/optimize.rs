@@ -17,7 +17,6 @@ use crate::error::RunError;
 use crate::knee::KneeCase;
 use crate::model::Model;
 use crate::optimize::{OptimizeRequest, OptimizeResult};
-use crate::run::{FlexionRun, RunOptions, drive};
 use crate::series::Plot;
 use crate::style;
 
@@ -33,13 +32,16 @@ fn key_path(root: &str, key: &str) -> String {
     format!("{root}/{}", key.replace('.', "/"))
 }
 
-/// Writes the optimisation's recording: histories, then both designs run in full.
+/// Writes the optimisation's recording around the two designs' runs: the histories, then a
+/// writer for each design (`initial/`, `best/`), which the caller feeds with its run, then the
+/// parameters, the charts and the blueprint.
 pub fn write(
     out: &Out,
     req: &OptimizeRequest,
     result: &OptimizeResult,
     models: [&Model; 2],
     header: &str,
+    mut run: impl FnMut(&Model, &mut FlexionWriter) -> Result<(), RunError>,
 ) -> Result<(), RunError> {
     let err = |e: anyhow::Error| out.error(format!("{e:#}"));
     histories(out, req, result).map_err(err)?;
@@ -47,10 +49,7 @@ pub fn write(
         let mut w = FlexionWriter::part_of(out, model, prefix).map_err(err)?;
         w.restyle(prefix.trim_end_matches('/'), *prefix == DESIGNS[0].0)
             .map_err(err)?;
-        drive(
-            FlexionRun::with_options(model, RunOptions::LOADS)?,
-            &mut [&mut w],
-        )?;
+        run(model, &mut w)?;
     }
     out.rec
         .log_static(PARAMETERS, &rerun::TextDocument::new(header.to_owned()))

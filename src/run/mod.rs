@@ -10,7 +10,7 @@ pub use summary::{CaseSummary, FlexionSummary, QUANTITIES, Quantity, ZERO_TOL, q
 use nalgebra::Vector2;
 
 use crate::contact::{ContactSample, ContactState};
-use crate::dynamics::{CaseSample, inverse_dynamics};
+use crate::dynamics::{CalfLoads, CaseSample, inverse_dynamics};
 use crate::error::{InputError, RunError};
 use crate::exoskeleton::Assembly;
 use crate::knee::{KneeCase, PerKnee};
@@ -46,6 +46,21 @@ pub struct FlexionSample {
 impl FlexionSample {
     pub fn case(&self, c: KneeCase) -> &CaseSample {
         &self.cases[c]
+    }
+
+    /// One knee's loads with (`exo`) or without the exoskeleton, as the outputs show them:
+    /// none in stance (the model has no foot contact, MOTION.md §5) and none with the
+    /// exoskeleton at a singular sample.
+    pub fn loads(&self, c: KneeCase, exo: bool) -> Option<CalfLoads> {
+        if self.stance == Some(true) {
+            return None;
+        }
+        let cs = self.case(c);
+        if exo {
+            cs.exo.as_ref().ok().map(|e| e.loads)
+        } else {
+            Some(cs.no_exo)
+        }
     }
 }
 

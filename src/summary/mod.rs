@@ -282,15 +282,6 @@ fn first_zero(
     Ok(Some(0.5 * (lo + hi)))
 }
 
-/// The θ range of the flexion: the trapezoid's ends, or a motion's extremes [rad].
-fn flexion_range(model: &Model) -> (f64, f64) {
-    (0..model.grid.len())
-        .map(|i| model.motion_at(i).theta)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
-            (a.min(t), b.max(t))
-        })
-}
-
 /// The contact numbers of Sec. 3.1 from the three models.
 pub fn contact_summary(model: &Model) -> Result<ContactSummary, InputError> {
     let sc = &model.contact;
@@ -356,7 +347,7 @@ pub fn contact_summary(model: &Model) -> Result<ContactSummary, InputError> {
             .map_or((0.0, f64::NAN), |(d, deg)| (d.abs(), deg))
     };
     let max_diff = largest(f64::NEG_INFINITY, f64::INFINITY);
-    let (lo_flex, hi_flex) = flexion_range(model);
+    let (lo_flex, hi_flex) = model.theta_range;
     let max_diff_flexion = largest(lo_flex.to_degrees(), hi_flex.to_degrees());
     Ok(ContactSummary {
         positions,

@@ -28,20 +28,19 @@ pub fn compute(model: &Model) -> Result<MotionSummary, RunError> {
         .measured()
         .expect("a measured motion (the trapezoid has the paper's summary)");
     let summary = FlexionRun::with_options(model, RunOptions::LOADS)?.summarise()?;
-    let range = |f: fn(&crate::trajectory::Motion) -> f64| {
-        (0..model.grid.len())
-            .map(|i| f(&model.motion_at(i)).to_degrees())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                (a.min(x), b.max(x))
-            })
-    };
+    let (lo, hi) = model.theta_range;
+    let psi_range = (0..model.grid.len())
+        .map(|i| model.motion_at(i).psi.to_degrees())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
     Ok(MotionSummary {
         source: m.describe(),
         eta: model.dyads.bjk.eta,
         dt: model.grid.dt(),
         summary,
-        theta_range_deg: range(|m| m.theta),
-        psi_range_deg: range(|m| m.psi),
+        theta_range_deg: (lo.to_degrees(), hi.to_degrees()),
+        psi_range_deg: psi_range,
     })
 }
 
