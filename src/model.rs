@@ -314,11 +314,14 @@ fn check_condyle(
             )?;
         }
         MotionSource::Measured(m) => {
-            let (i_lo, i_hi) = (0..grid.len()).fold((0, 0), |(lo, hi), i| {
-                let th = |j: usize| motion.at(grid.time(j)).theta;
+            // The first samples of the smallest and the largest θ (each θ evaluated once).
+            let theta: Vec<f64> = (0..grid.len())
+                .map(|i| motion.at(grid.time(i)).theta)
+                .collect();
+            let (i_lo, i_hi) = (0..theta.len()).fold((0, 0), |(lo, hi), i| {
                 (
-                    if th(i) < th(lo) { i } else { lo },
-                    if th(i) > th(hi) { i } else { hi },
+                    if theta[i] < theta[lo] { i } else { lo },
+                    if theta[i] > theta[hi] { i } else { hi },
                 )
             });
             for i in [i_lo, i_hi] {
